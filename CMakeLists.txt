@@ -1,0 +1,57 @@
+# USER-SPHGRID: a LAMMPS plugin for smoothed particle hydrodynamics.
+#
+#   cmake -S . -B build -D LAMMPS_SOURCE_DIR=<lammps tree>/src
+#   cmake --build build      # -> build/sphgridplugin.so
+#
+# LAMMPS_SOURCE_DIR must be the src/ folder of the LAMMPS source tree the
+# running LAMMPS was built from (the installed headers are not enough for a
+# plugin). `make` at the top level builds the pinned LAMMPS and sets it.
+cmake_minimum_required(VERSION 3.16)
+project(sphgrid VERSION 0.1.0 LANGUAGES CXX)
+
+set(LAMMPS_SOURCE_DIR "" CACHE PATH "src/ folder of the LAMMPS source tree to build against")
+if(NOT LAMMPS_SOURCE_DIR OR NOT EXISTS "${LAMMPS_SOURCE_DIR}/lammpsplugin.h")
+  message(FATAL_ERROR "USER-SPHGRID: set LAMMPS_SOURCE_DIR to the src/ folder of a LAMMPS source "
+    "tree (it must hold lammpsplugin.h), e.g. -D LAMMPS_SOURCE_DIR=$HOME/lammps/src, or run "
+    "'make' in this repository, which builds the pinned LAMMPS 4 Feb 2025.")
+endif()
+
+include(CheckIncludeFileCXX)
+include(${LAMMPS_SOURCE_DIR}/../cmake/Modules/LAMMPSInterfacePlugin.cmake)
+# LAMMPSInterfacePlugin.cmake asks for C++11, but the LAMMPS headers need C++17
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SPHGRID_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(SPHGRID_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+set(SPHGRID_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/USER-SPHGRID)
+set(SPHGRID_SOURCES
+  ${SPHGRID_DIR}/sphgrid_plugin.cpp
+  ${SPHGRID_DIR}/sphgrid_kernel.cpp
+  ${SPHGRID_DIR}/pair_sphgrid.cpp
+  ${SPHGRID_DIR}/fix_sphgrid.cpp
+  ${SPHGRID_DIR}/compute_sphgrid_atom.cpp)
+
+function(sphgrid_plugin target)
+  add_library(${target} MODULE ${SPHGRID_SOURCES})
+  target_include_directories(${target} PRIVATE ${SPHGRID_DIR})
+  target_link_libraries(${target} PRIVATE lammps)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  set_target_properties(${target} PROPERTIES PREFIX "" SUFFIX ".so" LINK_FLAGS "-rdynamic")
+endfunction()
+
+sphgrid_plugin(sphgridplugin)
+install(TARGETS sphgridplugin LIBRARY DESTINATION lib/lammps/plugins)
+
+option(SPHGRID_TESTS "Build the test suite (GoogleTest, pytest, MPI)" ON)
+if(SPHGRID_TESTS)
+  enable_testing()
+  add_subdirectory(unittest)
+endif()

@@ -1,0 +1,475 @@
+/* ----------------------------------------------------------------------
+   USER-SPHGRID: fix sphgrid
+
+   Owns the SPH state in stock per-atom storage (two fix property/atom
+   instances it creates, or reuses when the deck defined them first):
+     d_h     smoothing length, with ghosts (border communication)
+     d_rho   density; d_drho its rate; d_p pressure (no border communication:
+             pair sphgrid sends d_rho to ghosts every step itself)
+   and advances the group by kick-drift-kick (velocity Verlet; Monaghan,
+   Rep. Prog. Phys. 68 (2005) 1703, sec. 9):
+     v(t+dt/2) = v(t) + dt/2 a(t);  rho(t+dt/2) = rho(t) + dt/2 drho(t)
+     x(t+dt)   = x(t) + dt v(t+dt/2)
+     v(t+dt)   = v(t+dt/2) + dt/2 a(t+dt);  rho(t+dt) = rho(t+dt/2) + dt/2 drho(t+dt)
+   The density update uses dt itself, not dtf (which carries ftm2v): it is
+   right in every units style.
+
+   Time-step limits (Morris, Fox & Zhu, J. Comput. Phys. 136 (1997) 214,
+   eq. 25-27; Monaghan 1992):
+     dt <= cfl h / (c + |v|),  viscous h^2 / nu,  force sqrt(h / |a|)
+   with coefficients 0.25, 0.125, 0.25 by default.
+------------------------------------------------------------------------- */
+
+#include "fix_sphgrid.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_property_atom.h"
+#include "force.h"
+#include "integrate.h"
+#include "modify.h"
+#include "neighbor.h"
+#include "output.h"
+#include "pair.h"
+#include "pair_sphgrid.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+static constexpr double BIG = 1.0e300;
+
+/* ---------------------------------------------------------------------- */
+
+FixSPHGrid::FixSPHGrid(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), id_h(nullptr), id_state(nullptr), pair(nullptr)
+{
+  time_integrate = 1;
+  vector_flag = 1;
+  size_vector = 4;
+  extvector = 0;
+  global_freq = 1;
+  dynamic_group_allow = 0;
+
+  h_default = 0.0;
+  adaptive = 0;
+  c_cfl = 0.25;
+  c_viscous = 0.125;
+  c_force = 0.25;
+  safety = 1.0;
+  dtmax = BIG;
+  dtmin = 0.0;
+  density_limit = 0.5;
+  check_every = 1;
+  last = {BIG, BIG, BIG};
+  laststep = -1;
+  index_rho = index_drho = index_p = index_h = -1;
+
+  auto positive = [&](int iarg, const char *kw) {
+    if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix sphgrid ") + kw, error);
+    const double value = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    if (!(value > 0.0))
+      error->all(FLERR, "fix sphgrid {} {}: the value must be > 0", kw, arg[iarg + 1]);
+    return value;
+  };
+
+  int iarg = 3;
+  while (iarg < narg) {
+    const std::string kw = arg[iarg];
+    if (kw == "h") {
+      h_default = positive(iarg, "h");
+      iarg += 2;
+    } else if (kw == "adaptive") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix sphgrid adaptive", error);
+      adaptive = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
+    } else if (kw == "cfl") {
+      c_cfl = positive(iarg, "cfl");
+      iarg += 2;
+    } else if (kw == "viscous") {
+      c_viscous = positive(iarg, "viscous");
+      iarg += 2;
+    } else if (kw == "force") {
+      c_force = positive(iarg, "force");
+      iarg += 2;
+    } else if (kw == "safety") {
+      safety = positive(iarg, "safety");
+      if (safety > 1.0)
+        error->all(FLERR, "fix sphgrid safety {}: the safety factor must be in (0, 1]", safety);
+      iarg += 2;
+    } else if (kw == "dtmax") {
+      dtmax = positive(iarg, "dtmax");
+      iarg += 2;
+    } else if (kw == "dtmin") {
+      dtmin = positive(iarg, "dtmin");
+      iarg += 2;
+    } else if (kw == "densitylimit") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix sphgrid densitylimit", error);
+      density_limit = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(density_limit > 0.0))
+        error->all(FLERR, "fix sphgrid densitylimit {}: the largest allowed |rho/rho0 - 1| must "
+                   "be > 0", arg[iarg + 1]);
+      iarg += 2;
+    } else if (kw == "check") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix sphgrid check", error);
+      check_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (check_every < 0)
+        error->all(FLERR, "fix sphgrid check {}: use a step interval >= 1, or 0 for no checks",
+                   check_every);
+      iarg += 2;
+    } else
+      error->all(FLERR,
+                 "Unknown fix sphgrid keyword '{}': use h, adaptive, cfl, viscous, force, safety, "
+                 "dtmax, dtmin, densitylimit or check",
+                 kw);
+  }
+  if (dtmin > dtmax)
+    error->all(FLERR, "fix sphgrid dtmin {} is larger than dtmax {}", dtmin, dtmax);
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixSPHGrid::~FixSPHGrid()
+{
+  if (modify->nfix) {
+    if (id_h && modify->get_fix_by_id(id_h)) modify->delete_fix(id_h);
+    if (id_state && modify->get_fix_by_id(id_state)) modify->delete_fix(id_state);
+  }
+  delete[] id_h;
+  delete[] id_state;
+}
+
+/* ----------------------------------------------------------------------
+   create the per-atom state, or reuse what the deck defined already
+   (for example to read it from a data file before this fix exists)
+------------------------------------------------------------------------- */
+
+void FixSPHGrid::post_constructor()
+{
+  int flag, cols;
+  if (atom->find_custom("h", flag, cols) < 0) {
+    id_h = utils::strdup(std::string(id) + "_SPHGRID_H");
+    modify->add_fix(fmt::format("{} all property/atom d_h ghost yes", id_h));
+  }
+  const char *names[3] = {"rho", "drho", "p"};
+  std::string missing;
+  for (auto name : names)
+    if (atom->find_custom(name, flag, cols) < 0) missing += std::string(" d_") + name;
+  if (!missing.empty()) {
+    id_state = utils::strdup(std::string(id) + "_SPHGRID_STATE");
+    modify->add_fix(fmt::format("{} all property/atom{}", id_state, missing));
+  }
+  find_state();
+}
+
+void FixSPHGrid::find_state()
+{
+  int flag, cols, ghost;
+  index_h = atom->find_custom_ghost("h", flag, cols, ghost);
+  if (index_h < 0 || flag != 1 || cols != 0 || !ghost)
+    error->all(FLERR, "fix sphgrid: per-atom property d_h must be a double vector with ghost yes "
+                      "(fix property/atom d_h ghost yes), or left to fix sphgrid to create");
+  const char *names[3] = {"rho", "drho", "p"};
+  int *index[3] = {&index_rho, &index_drho, &index_p};
+  for (int k = 0; k < 3; k++) {
+    *index[k] = atom->find_custom(names[k], flag, cols);
+    if (*index[k] < 0 || flag != 1 || cols != 0)
+      error->all(FLERR, "fix sphgrid: per-atom property d_{} must be a double vector (fix "
+                 "property/atom d_{}), or left to fix sphgrid to create", names[k], names[k]);
+  }
+}
+
+double *FixSPHGrid::rho() const { return atom->dvector[index_rho]; }
+double *FixSPHGrid::drho() const { return atom->dvector[index_drho]; }
+double *FixSPHGrid::pressure() const { return atom->dvector[index_p]; }
+double *FixSPHGrid::h() const { return atom->dvector[index_h]; }
+
+/* ---------------------------------------------------------------------- */
+
+int FixSPHGrid::setmask()
+{
+  int mask = 0;
+  mask |= INITIAL_INTEGRATE;
+  mask |= FINAL_INTEGRATE;
+  mask |= END_OF_STEP;
+  return mask;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHGrid::init()
+{
+  find_state();
+  pair = dynamic_cast<PairSPHGrid *>(force->pair_match("sphgrid", 1, 0));
+  if (!pair)
+    error->all(FLERR, "fix sphgrid needs pair_style sphgrid, which computes the SPH forces and "
+                      "density rate");
+  if (utils::strmatch(update->integrate_style, "^respa"))
+    error->all(FLERR, "fix sphgrid does not support run_style respa: use run_style verlet");
+  dtv = update->dt;
+  dtf = 0.5 * update->dt * force->ftm2v;
+}
+
+/* ----------------------------------------------------------------------
+   give h and rho to the atoms that have none, before pair sphgrid sizes
+   its cut-off from h_max
+------------------------------------------------------------------------- */
+
+void FixSPHGrid::init_state(PairSPHGrid *p)
+{
+  find_state();
+  double *hh = h(), *r = rho();
+  const int *type = atom->type;
+  bigint unset = 0, bad_h = 0, bad_rho = 0, nlocal_unset = 0;
+  tagint first_bad = 0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (hh[i] == 0.0) {
+      if (h_default > 0.0) hh[i] = h_default;
+      else nlocal_unset++;
+    }
+    if (!(hh[i] >= 0.0)) {
+      bad_h++;
+      if (!first_bad) first_bad = atom->tag[i];
+    }
+    if (r[i] == 0.0) r[i] = p->material(type[i]).rho0;
+    if (!(r[i] > 0.0)) bad_rho++;
+  }
+  bigint all[3], local[3] = {nlocal_unset, bad_h, bad_rho};
+  MPI_Allreduce(local, all, 3, MPI_LMP_BIGINT, MPI_SUM, world);
+  unset = all[0];
+  if (unset)
+    error->all(FLERR, "fix sphgrid: {} particles have no smoothing length: give the fix the h "
+               "keyword or set d_h (set group all d_h VALUE)", unset);
+  if (all[1]) {
+    tagint t = 0;
+    MPI_Allreduce(&first_bad, &t, 1, MPI_LMP_TAGINT, MPI_MAX, world);
+    error->all(FLERR, "fix sphgrid: {} particles have a smoothing length h <= 0 or not a number "
+               "(atom {} among them): h must be > 0", all[1], t);
+  }
+  if (all[2])
+    error->all(FLERR, "fix sphgrid: {} particles have a density <= 0 or not a number: set d_rho "
+               "> 0 or leave it 0 to start from rho0", all[2]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHGrid::setup(int)
+{
+  last = limits();
+  const double limit = last.min();
+  if (adaptive) {
+    set_timestep(limit);
+  } else if (update->dt > limit && comm->me == 0) {
+    error->warning(FLERR,
+                   "fix sphgrid: time step {:.6g} exceeds the {} limit {:.6g} of Morris et al. "
+                   "1997 (cfl {:.6g}, viscous {:.6g}, force {:.6g}): lower the timestep or use "
+                   "fix sphgrid adaptive yes",
+                   update->dt, last.which(), limit, last.cfl, last.viscous, last.force);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHGrid::initial_integrate(int)
+{
+  double **x = atom->x, **v = atom->v, **f = atom->f;
+  const double *rmass = atom->rmass, *mass = atom->mass;
+  const int *type = atom->type, *mask = atom->mask;
+  double *r = rho();
+  const double *dr = drho();
+  const int nlocal = atom->nlocal;
+  const bool cont = pair->continuity();
+  const double dth = 0.5 * update->dt;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double dtfm = dtf / (rmass ? rmass[i] : mass[type[i]]);
+    v[i][0] += dtfm * f[i][0];
+    v[i][1] += dtfm * f[i][1];
+    v[i][2] += dtfm * f[i][2];
+    if (cont) r[i] += dth * dr[i];
+    x[i][0] += dtv * v[i][0];
+    x[i][1] += dtv * v[i][1];
+    x[i][2] += dtv * v[i][2];
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHGrid::final_integrate()
+{
+  double **v = atom->v, **f = atom->f;
+  const double *rmass = atom->rmass, *mass = atom->mass;
+  const int *type = atom->type, *mask = atom->mask;
+  double *r = rho();
+  const double *dr = drho();
+  const int nlocal = atom->nlocal;
+  const bool cont = pair->continuity();
+  const double dth = 0.5 * update->dt;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double dtfm = dtf / (rmass ? rmass[i] : mass[type[i]]);
+    v[i][0] += dtfm * f[i][0];
+    v[i][1] += dtfm * f[i][1];
+    v[i][2] += dtfm * f[i][2];
+    if (cont) r[i] += dth * dr[i];
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHGrid::end_of_step()
+{
+  if (check_every && update->ntimestep % check_every == 0) check_state();
+  if (adaptive) {
+    last = limits();
+    set_timestep(last.min());
+  }
+}
+
+/* ----------------------------------------------------------------------
+   stop a run whose state is no longer physical, with what went wrong
+------------------------------------------------------------------------- */
+
+void FixSPHGrid::check_state()
+{
+  double **x = atom->x, **v = atom->v;
+  const int *mask = atom->mask, *type = atom->type;
+  const double *r = rho(), *hh = h();
+  const int nlocal = atom->nlocal;
+  const double hmax = pair->hmax();
+
+  enum { NONFINITE, DENSITY, HGROWN, NCHECK };
+  int local[NCHECK] = {0, 0, 0};
+  tagint who[NCHECK] = {0, 0, 0};
+  for (int i = 0; i < nlocal; i++) {
+    if (hh[i] > hmax || !(hh[i] > 0.0)) {
+      local[HGROWN] = 1;
+      who[HGROWN] = atom->tag[i];
+    }
+    if (!(mask[i] & groupbit)) continue;
+    if (!std::isfinite(x[i][0] + x[i][1] + x[i][2] + v[i][0] + v[i][1] + v[i][2] + r[i])) {
+      local[NONFINITE] = 1;
+      who[NONFINITE] = atom->tag[i];
+    } else {
+      const double rho0 = pair->material(type[i]).rho0;
+      if (fabs(r[i] / rho0 - 1.0) > density_limit) {
+        local[DENSITY] = 1;
+        who[DENSITY] = atom->tag[i];
+      }
+    }
+  }
+  int any[NCHECK];
+  MPI_Allreduce(local, any, NCHECK, MPI_INT, MPI_MAX, world);
+  if (!(any[0] || any[1] || any[2])) return;
+
+  tagint first[NCHECK];
+  MPI_Allreduce(who, first, NCHECK, MPI_LMP_TAGINT, MPI_MAX, world);
+  const auto &lim = limits();
+  if (any[HGROWN])
+    error->all(FLERR,
+               "fix sphgrid: at step {} the smoothing length of atom {} is above h_max {} that the "
+               "neighbor lists and ghost cut-off were sized for (or not > 0): pairs would be "
+               "missed; change d_h between runs, not during one",
+               update->ntimestep, first[HGROWN], hmax);
+  if (any[NONFINITE])
+    error->all(FLERR,
+               "fix sphgrid: at step {} atom {} has a position, velocity or density that is not a "
+               "finite number: the run is unstable. Time step {:.6g}; limits cfl {:.6g}, viscous "
+               "{:.6g}, force {:.6g} (Morris et al. 1997): lower the timestep or use adaptive yes",
+               update->ntimestep, first[NONFINITE], update->dt, lim.cfl, lim.viscous, lim.force);
+  error->all(FLERR,
+             "fix sphgrid: at step {} the density of atom {} is more than {} away from rho0 "
+             "(relative): the flow is no longer weakly compressible or the run is unstable. Raise "
+             "c0 (Mach number), lower the timestep (now {:.6g}; limits cfl {:.6g}, viscous {:.6g}, "
+             "force {:.6g}) or change densitylimit",
+             update->ntimestep, first[DENSITY], density_limit, update->dt, lim.cfl, lim.viscous,
+             lim.force);
+}
+
+/* ----------------------------------------------------------------------
+   the three limits over the integrated group, all ranks
+------------------------------------------------------------------------- */
+
+FixSPHGrid::Limits FixSPHGrid::limits()
+{
+  double **v = atom->v, **f = atom->f;
+  const double *rmass = atom->rmass, *mass = atom->mass;
+  const int *type = atom->type, *mask = atom->mask;
+  const double *r = rho(), *hh = h();
+  const int nlocal = atom->nlocal;
+  const double ftm2v = force->ftm2v;
+
+  double lim[3] = {BIG, BIG, BIG};
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const SPHGrid::Material &m = pair->material(type[i]);
+    const double hi = hh[i];
+    const double vmag = sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    const double c = m.sound_speed(r[i] > 0.0 ? r[i] : m.rho0);
+    lim[0] = MIN(lim[0], c_cfl * hi / (c + vmag));
+    if (m.mu > 0.0) lim[1] = MIN(lim[1], c_viscous * hi * hi * r[i] / m.mu);
+    const double fmag = sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]);
+    const double amag = fmag * ftm2v / (rmass ? rmass[i] : mass[type[i]]);
+    if (amag > 0.0) lim[2] = MIN(lim[2], c_force * sqrt(hi / amag));
+  }
+  double all[3];
+  MPI_Allreduce(lim, all, 3, MPI_DOUBLE, MPI_MIN, world);
+  return {safety * all[0], safety * all[1], safety * all[2]};
+}
+
+double FixSPHGrid::Limits::min() const { return MIN(cfl, MIN(viscous, force)); }
+
+const char *FixSPHGrid::Limits::which() const
+{
+  if (cfl <= viscous && cfl <= force) return "CFL";
+  if (viscous <= force) return "viscous";
+  return "force";
+}
+
+/* ----------------------------------------------------------------------
+   reset the time step the way fix dt/reset does
+------------------------------------------------------------------------- */
+
+void FixSPHGrid::set_timestep(double dt)
+{
+  if (!(dt < BIG)) return;    // nothing limits the step (no moving, viscous or forced atom)
+  dt = MIN(dt, dtmax);
+  if (dt < dtmin)
+    error->all(FLERR, "fix sphgrid: the adaptive time step {:.6g} fell below dtmin {:.6g} at step "
+               "{} ({} limit)", dt, dtmin, update->ntimestep, last.which());
+  if (dt == update->dt) return;
+  laststep = update->ntimestep;
+  update->update_time();
+  update->dt = dt;
+  update->dt_default = 0;
+  if (force->pair) force->pair->reset_dt();
+  for (auto &ifix : modify->get_fix_list()) ifix->reset_dt();
+  output->reset_dt();
+}
+
+void FixSPHGrid::reset_dt()
+{
+  dtv = update->dt;
+  dtf = 0.5 * update->dt * force->ftm2v;
+}
+
+/* ----------------------------------------------------------------------
+   global vector: the CFL, viscous and force limits of the last check, and
+   the time step now
+------------------------------------------------------------------------- */
+
+double FixSPHGrid::compute_vector(int n)
+{
+  switch (n) {
+    case 0: return last.cfl;
+    case 1: return last.viscous;
+    case 2: return last.force;
+    default: return update->dt;
+  }
+}

@@ -1,0 +1,76 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   USER-SPHGRID: fix sphgrid, the central fix. It owns the per-particle SPH
+   state (density, its rate, pressure, smoothing length) in stock LAMMPS
+   per-atom storage, advances x, v and density by kick-drift-kick, sets an
+   adaptive time step, and stops a run whose state became unphysical.
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(sphgrid,FixSPHGrid);
+// clang-format on
+#else
+
+#ifndef LMP_FIX_SPHGRID_H
+#define LMP_FIX_SPHGRID_H
+
+#include "fix.h"
+
+namespace LAMMPS_NS {
+
+class PairSPHGrid;
+
+class FixSPHGrid : public Fix {
+ public:
+  FixSPHGrid(class LAMMPS *, int, char **);
+  ~FixSPHGrid() override;
+  int setmask() override;
+  void post_constructor() override;
+  void init() override;
+  void setup(int) override;
+  void initial_integrate(int) override;
+  void final_integrate() override;
+  void end_of_step() override;
+  void reset_dt() override;
+  double compute_vector(int) override;
+
+  // called by pair sphgrid before it sizes its cut-off: give h and rho to
+  // atoms that have none yet, and check that every h is positive
+  void init_state(PairSPHGrid *);
+
+  // per-atom state, re-fetched by every user (the arrays move when atoms grow)
+  double *rho() const;
+  double *drho() const;
+  double *pressure() const;
+  double *h() const;
+
+  // time-step limits of Morris, Fox & Zhu 1997, eq. 25-27 (times the safety factor)
+  struct Limits {
+    double cfl, viscous, force;
+    double min() const;
+    const char *which() const;
+  };
+  Limits limits();
+
+ protected:
+  double h_default;
+  int adaptive;
+  double c_cfl, c_viscous, c_force, safety, dtmax, dtmin;
+  double density_limit;
+  int check_every;
+  double dtv, dtf;
+  char *id_h, *id_state;
+  int index_rho, index_drho, index_p, index_h;
+  PairSPHGrid *pair;
+  Limits last;
+  bigint laststep;
+
+  void find_state();
+  void check_state();
+  void set_timestep(double);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

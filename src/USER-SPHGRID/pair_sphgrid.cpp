@@ -1,0 +1,902 @@
+/* ----------------------------------------------------------------------
+   USER-SPHGRID: pair sphgrid
+
+   Weakly compressible SPH (Monaghan, Annu. Rev. Astron. Astrophys. 30
+   (1992) 543; Monaghan, Rep. Prog. Phys. 68 (2005) 1703) with:
+   - a smoothing length h_i per particle and the symmetric pair kernel
+     W(r_ij, hbar), hbar = (h_i + h_j) / 2: i and j interact when
+     r_ij < kappa hbar, i.e. r_ij < h_i + h_j for a support of 2h
+     (Afanasiev, Makarchuk & Popov, the paper this package implements);
+   - the momentum-conserving pressure term
+       dv_i/dt = - sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
+     (Monaghan 1992, eq. 3.3);
+   - Morris laminar viscosity (Morris, Fox & Zhu, J. Comput. Phys. 136
+     (1997) 214, eq. 8)
+       dv_i/dt += sum_j m_j (mu_i + mu_j) r_ij.grad_i W_ij v_ij
+                        / (rho_i rho_j (r_ij^2 + eta^2 hbar^2));
+     Morris's eta = 0.1 biases the viscous term low by about 1.5 % on a
+     lattice (doc/src/pair_sphgrid.rst); the default eta = 0.01 keeps r = 0
+     finite at a 0.015 % bias;
+   - Monaghan artificial viscosity (Monaghan 1992, eq. 4.1-4.2);
+   - density by the continuity equation
+       drho_i/dt = sum_j m_j v_ij . grad_i W_ij   (Monaghan 1992, eq. 2.12)
+     or by summation rho_i = sum_j m_j W_ij (Monaghan 1992, eq. 2.7);
+   - the generalized wall boundary of Adami, Hu & Adams, J. Comput. Phys.
+     231 (2012) 7057, eq. 22-23 and 27-28.
+   Each optional term is a template bit of the pair loop: a term a deck does
+   not switch on is not compiled into the loop it runs.
+------------------------------------------------------------------------- */
+
+#include "pair_sphgrid.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_sphgrid.h"
+#include "force.h"
+#include "group.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace SPHGrid;
+
+/* ---------------------------------------------------------------------- */
+
+PairSPHGrid::PairSPHGrid(LAMMPS *lmp) : Pair(lmp)
+{
+  single_enable = 0;
+  restartinfo = 0;
+  one_coeff = 0;
+  manybody_flag = 0;
+  comm_forward = 5;
+  comm_reverse = 8;
+
+  kernel_set = false;
+  density_mode = CONTINUITY_DENSITY;
+  viscosity_mode = MORRIS_VISCOSITY;
+  wall_mode = NO_WALL;
+  bins_mode = BINS_PAPER;
+  av_alpha = av_beta = 0.0;
+  eps = 0.01;
+  eta = 0.01;
+  wall_accel[0] = wall_accel[1] = wall_accel[2] = 0.0;
+  wallgroup = -1;
+  wallbit = 0;
+  wallgroup_name = nullptr;
+
+  mat = nullptr;
+  h_max = 0.0;
+  binsize_set = 0.0;
+  fix = nullptr;
+  nmax = 0;
+  pmass = prho2 = prhoinv = pmu = csound = nullptr;
+  wallsum = vwall = nullptr;
+  stage = COMM_RHO;
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairSPHGrid::~PairSPHGrid()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    delete[] mat;
+  }
+  memory->destroy(pmass);
+  memory->destroy(prho2);
+  memory->destroy(prhoinv);
+  memory->destroy(pmu);
+  memory->destroy(csound);
+  memory->destroy(wallsum);
+  memory->destroy(vwall);
+  delete[] wallgroup_name;
+  // give the neighbor bins back to LAMMPS's default if this style set them
+  if (binsize_set > 0.0 && neighbor->binsizeflag && neighbor->binsize_user == binsize_set)
+    neighbor->binsizeflag = 0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHGrid::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes;
+  memory->create(setflag, n + 1, n + 1, "pair:setflag");
+  for (int i = 1; i <= n; i++)
+    for (int j = i; j <= n; j++) setflag[i][j] = 0;
+  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
+  mat = new Material[n + 1];
+}
+
+/* ----------------------------------------------------------------------
+   pair_style sphgrid kernel keyword value ...
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::settings(int narg, char **arg)
+{
+  if (narg < 1)
+    error->all(FLERR, "Illegal pair_style sphgrid command: missing kernel; use one of {}",
+               Kernel::names());
+
+  Kernel::Type kt;
+  if (!Kernel::parse(arg[0], kt))
+    error->all(FLERR, "Unknown kernel '{}' in pair_style sphgrid: use one of {}", arg[0],
+               Kernel::names());
+  kern = Kernel(kt, domain->dimension);
+  kernel_set = true;
+
+  // defaults, so that a second pair_style command starts afresh
+  density_mode = CONTINUITY_DENSITY;
+  viscosity_mode = MORRIS_VISCOSITY;
+  wall_mode = NO_WALL;
+  bins_mode = BINS_PAPER;
+  av_alpha = av_beta = 0.0;
+  eps = 0.01;
+  eta = 0.01;
+  wall_accel[0] = wall_accel[1] = wall_accel[2] = 0.0;
+  delete[] wallgroup_name;
+  wallgroup_name = nullptr;
+
+  int iarg = 1;
+  while (iarg < narg) {
+    const std::string kw = arg[iarg];
+    if (kw == "density") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid density", error);
+      const std::string v = arg[iarg + 1];
+      if (v == "continuity") density_mode = CONTINUITY_DENSITY;
+      else if (v == "summation") density_mode = SUMMATION_DENSITY;
+      else
+        error->all(FLERR, "Unknown density '{}' in pair_style sphgrid: use continuity or summation",
+                   v);
+      iarg += 2;
+    } else if (kw == "viscosity") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid viscosity", error);
+      const std::string v = arg[iarg + 1];
+      if (v == "morris") viscosity_mode = MORRIS_VISCOSITY;
+      else if (v == "none") viscosity_mode = NO_VISCOSITY;
+      else
+        error->all(FLERR, "Unknown viscosity '{}' in pair_style sphgrid: use morris or none", v);
+      iarg += 2;
+    } else if (kw == "eta") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid eta", error);
+      eta = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(eta > 0.0) || eta > 0.5)
+        error->all(FLERR, "pair_style sphgrid eta {}: the viscous regularisation eta/h must be in "
+                   "(0, 0.5] (default 0.01; Morris et al. 1997 used 0.1)", arg[iarg + 1]);
+      iarg += 2;
+    } else if (kw == "artificial") {
+      if (iarg + 3 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid artificial", error);
+      av_alpha = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      av_beta = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      if (av_alpha < 0.0 || av_beta < 0.0)
+        error->all(FLERR,
+                   "pair_style sphgrid artificial alpha {} beta {}: both must be >= 0 "
+                   "(typical: alpha 0.01 to 0.1, beta 0)",
+                   av_alpha, av_beta);
+      iarg += 3;
+    } else if (kw == "wall") {
+      if (iarg + 4 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid wall", error);
+      delete[] wallgroup_name;
+      wallgroup_name = utils::strdup(arg[iarg + 1]);
+      if (strcmp(arg[iarg + 2], "adami") != 0)
+        error->all(FLERR, "Unknown wall model '{}' in pair_style sphgrid: use adami", arg[iarg + 2]);
+      const std::string slip = arg[iarg + 3];
+      if (slip == "noslip") wall_mode = ADAMI_NOSLIP;
+      else if (slip == "freeslip") wall_mode = ADAMI_FREESLIP;
+      else
+        error->all(FLERR, "Unknown wall condition '{}' in pair_style sphgrid: use noslip or freeslip",
+                   slip);
+      iarg += 4;
+    } else if (kw == "accel") {
+      if (iarg + 4 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid accel", error);
+      for (int k = 0; k < 3; k++) wall_accel[k] = utils::numeric(FLERR, arg[iarg + 1 + k], false, lmp);
+      iarg += 4;
+    } else if (kw == "bins") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid bins", error);
+      const std::string v = arg[iarg + 1];
+      if (v == "paper") bins_mode = BINS_PAPER;
+      else if (v == "lammps") bins_mode = BINS_LAMMPS;
+      else error->all(FLERR, "Unknown bins '{}' in pair_style sphgrid: use paper or lammps", v);
+      iarg += 2;
+    } else if (kw == "eps") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid eps", error);
+      eps = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (eps < 0.0 || eps > 1.0)
+        error->all(FLERR, "pair_style sphgrid eps {} is out of range: use 0 <= eps <= 1 (default 0.01)",
+                   eps);
+      iarg += 2;
+    } else
+      error->all(FLERR,
+                 "Unknown pair_style sphgrid keyword '{}': use density, viscosity, eta, "
+                 "artificial, wall, accel, bins or eps",
+                 kw);
+  }
+  if (wall_mode == NO_WALL && (wall_accel[0] != 0.0 || wall_accel[1] != 0.0 || wall_accel[2] != 0.0))
+    error->all(FLERR, "pair_style sphgrid accel is the body acceleration of the Adami wall "
+                      "pressure: it needs the wall keyword");
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I I tait rho0 c0 gamma [pb P] [mu MU]
+   pair_coeff I I linear rho0 c0 [pb P] [mu MU]
+   A material is per type: I and J must name the same type or range.
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::coeff(int narg, char **arg)
+{
+  if (!allocated) allocate();
+  if (narg < 3)
+    error->all(FLERR, "Incorrect args for pair coefficients: use pair_coeff I I tait rho0 c0 gamma "
+                      "[pb P] [mu MU] or pair_coeff I I linear rho0 c0 [pb P] [mu MU]");
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+  if (ilo != jlo || ihi != jhi)
+    error->all(FLERR,
+               "pair_coeff {} {}: pair sphgrid sets a material per particle type; give the same "
+               "type or range twice (pair_coeff 2 2 ..., pair_coeff * * ...): unlike types "
+               "interact through their own materials",
+               arg[0], arg[1]);
+
+  Material m;
+  const std::string eos = arg[2];
+  int iarg;
+  if (eos == "tait") {
+    if (narg < 6) utils::missing_cmd_args(FLERR, "pair_coeff tait (rho0 c0 gamma)", error);
+    m.eos = Material::TAIT;
+    m.rho0 = utils::numeric(FLERR, arg[3], false, lmp);
+    m.c0 = utils::numeric(FLERR, arg[4], false, lmp);
+    m.gamma = utils::numeric(FLERR, arg[5], false, lmp);
+    iarg = 6;
+  } else if (eos == "linear") {
+    if (narg < 5) utils::missing_cmd_args(FLERR, "pair_coeff linear (rho0 c0)", error);
+    m.eos = Material::LINEAR;
+    m.rho0 = utils::numeric(FLERR, arg[3], false, lmp);
+    m.c0 = utils::numeric(FLERR, arg[4], false, lmp);
+    iarg = 5;
+  } else
+    error->all(FLERR, "Unknown equation of state '{}' in pair_coeff for pair sphgrid: use tait or "
+               "linear", eos);
+
+  while (iarg < narg) {
+    const std::string kw = arg[iarg];
+    if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_coeff " + kw, error);
+    if (kw == "pb") m.pb = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    else if (kw == "mu") m.mu = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    else error->all(FLERR, "Unknown pair_coeff keyword '{}' for pair sphgrid: use pb or mu", kw);
+    iarg += 2;
+  }
+
+  if (!(m.rho0 > 0.0))
+    error->all(FLERR, "pair_coeff {} {}: reference density rho0 = {} must be > 0", arg[0], arg[1],
+               m.rho0);
+  if (!(m.c0 > 0.0))
+    error->all(FLERR, "pair_coeff {} {}: sound speed c0 = {} must be > 0", arg[0], arg[1], m.c0);
+  if (m.eos == Material::TAIT && !(m.gamma > 0.0))
+    error->all(FLERR, "pair_coeff {} {}: Tait exponent gamma = {} must be > 0 (7 for water)", arg[0],
+               arg[1], m.gamma);
+  if (!(m.mu >= 0.0))
+    error->all(FLERR, "pair_coeff {} {}: dynamic viscosity mu = {} must be >= 0", arg[0], arg[1],
+               m.mu);
+  m.finish();
+
+  for (int i = ilo; i <= ihi; i++) {
+    mat[i] = m;
+    for (int j = MAX(jlo, i); j <= jhi; j++) setflag[i][j] = 1;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHGrid::init_style()
+{
+  if (!kernel_set) error->all(FLERR, "pair_style sphgrid needs a kernel");
+  kern.dim = domain->dimension;
+
+  auto fixes = modify->get_fix_by_style("^sphgrid$");
+  if (fixes.size() != 1)
+    error->all(FLERR,
+               "pair_style sphgrid needs exactly one fix sphgrid, which holds the SPH state "
+               "(found {}): add e.g. 'fix sph fluid sphgrid h 0.01'",
+               fixes.size());
+  fix = dynamic_cast<FixSPHGrid *>(fixes[0]);
+
+  for (int i = 1; i <= atom->ntypes; i++)
+    if (!mat[i].is_set())
+      error->all(FLERR, "pair sphgrid: particle type {} has no material: add pair_coeff {} {} ...",
+                 i, i, i);
+
+  if (wall_mode != NO_WALL) {
+    wallgroup = group->find(wallgroup_name);
+    if (wallgroup < 0)
+      error->all(FLERR, "pair_style sphgrid wall group '{}' does not exist: define it with the "
+                 "group command before the run", wallgroup_name);
+    wallbit = group->bitmask[wallgroup];
+    bigint overlap = 0, local = 0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((atom->mask[i] & wallbit) && (atom->mask[i] & fix->groupbit)) local++;
+    MPI_Allreduce(&local, &overlap, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    if (overlap && comm->me == 0)
+      error->warning(FLERR, "pair sphgrid: {} particles of wall group '{}' are also in the group of "
+                     "fix sphgrid and are integrated as fluid", overlap, wallgroup_name);
+  } else {
+    wallgroup = -1;
+    wallbit = 0;
+  }
+
+  // ghost particles need their velocities for the viscous and continuity terms
+  if (!comm->ghost_velocity) {
+    comm->ghost_velocity = 1;
+    if (comm->me == 0)
+      utils::logmesg(lmp, "pair sphgrid: ghost atoms need velocities, so comm_modify vel is set to yes\n");
+  }
+
+  fix->init_state(this);
+
+  // h_max over all ranks sizes the cut-off and the paper's cell
+  double *h = fix->h();
+  double hlocal = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) hlocal = MAX(hlocal, h[i]);
+  MPI_Allreduce(&hlocal, &h_max, 1, MPI_DOUBLE, MPI_MAX, world);
+  if (!(h_max > 0.0))
+    error->all(FLERR, "pair sphgrid: no particle has a smoothing length > 0: create the particles "
+                      "before the run and give them h (fix sphgrid h keyword or set ... d_h)");
+
+  neighbor->add_request(this);
+
+  // The paper's grid: cells of side kappa h_max (1 + eps) and a stencil of the
+  // own and adjacent cells. LAMMPS's stencil covers the list cut-off
+  // kappa h_max + skin, so the bins are at least that wide to keep the 3^d stencil.
+  const double cutoff = kern.support() * h_max;
+  const double paper_cell = cutoff * (1.0 + eps);
+  const bool user_bins = neighbor->binsizeflag && neighbor->binsize_user != binsize_set;
+  if (bins_mode == BINS_PAPER && !user_bins) {
+    const double bin = MAX(paper_cell, cutoff + neighbor->skin);
+    neighbor->binsizeflag = 1;
+    neighbor->binsize_user = binsize_set = bin;
+    if (comm->me == 0)
+      utils::logmesg(lmp,
+                     "pair sphgrid: kernel {} ({}d), h_max {:.8g}, cut-off {:.8g}; neighbor bins of "
+                     "side {:.8g} (the paper's cell kappa h_max (1+eps) = {:.8g}, eps = {})\n",
+                     kern.name(), kern.dim, h_max, cutoff, bin, paper_cell, eps);
+  } else {
+    if (bins_mode == BINS_LAMMPS && binsize_set > 0.0 && !user_bins) neighbor->binsizeflag = 0;
+    if (!user_bins) binsize_set = 0.0;
+    if (comm->me == 0)
+      utils::logmesg(lmp, "pair sphgrid: kernel {} ({}d), h_max {:.8g}, cut-off {:.8g}; {}\n",
+                     kern.name(), kern.dim, h_max, cutoff,
+                     user_bins ? "neighbor bins set by neigh_modify binsize"
+                               : "LAMMPS's default neighbor bins");
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairSPHGrid::init_one(int, int)
+{
+  return kern.support() * h_max;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHGrid::grow(int n)
+{
+  if (n <= nmax) return;
+  nmax = atom->nmax > n ? atom->nmax : n;
+  memory->destroy(pmass);
+  memory->destroy(prho2);
+  memory->destroy(prhoinv);
+  memory->destroy(pmu);
+  memory->destroy(csound);
+  memory->create(pmass, nmax, "pair:pmass");
+  memory->create(prho2, nmax, "pair:prho2");
+  memory->create(prhoinv, nmax, "pair:prhoinv");
+  memory->create(pmu, nmax, "pair:pmu");
+  memory->create(csound, nmax, "pair:csound");
+  if (wall_mode != NO_WALL) {
+    memory->destroy(wallsum);
+    memory->destroy(vwall);
+    memory->create(wallsum, nmax, 8, "pair:wallsum");
+    memory->create(vwall, nmax, 3, "pair:vwall");
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHGrid::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  const int nall = atom->nlocal + atom->nghost;
+  if (nall > nmax || (wall_mode != NO_WALL && !wallsum)) {
+    nmax = 0;
+    grow(nall);
+  }
+
+  // ghost densities: the fix advanced the owned ones
+  if (density_mode == SUMMATION_DENSITY) density_summation();
+  else {
+    stage = COMM_RHO;
+    comm->forward_comm(this, 1);
+  }
+
+  prepare_particles(nall);
+  if (wall_mode != NO_WALL) wall_state();
+  forces();
+
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   per-particle quantities of the pair loop, for owned and ghost particles
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::prepare_particles(int n)
+{
+  const int *type = atom->type;
+  const double *rmass = atom->rmass;
+  const double *mass = atom->mass;
+  double *rho = fix->rho();
+  double *p = fix->pressure();
+  const bool av = av_alpha > 0.0 || av_beta > 0.0;
+  for (int i = 0; i < n; i++) {
+    const Material &m = mat[type[i]];
+    const double r = rho[i];
+    p[i] = m.pressure(r);
+    prhoinv[i] = 1.0 / r;
+    prho2[i] = p[i] * prhoinv[i] * prhoinv[i];
+    pmass[i] = rmass ? rmass[i] : mass[type[i]];
+    pmu[i] = m.mu;
+    if (av) csound[i] = m.sound_speed(r);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   kernel dispatch: one call per style pass, templated on dimension and shape
+------------------------------------------------------------------------- */
+
+namespace LAMMPS_NS {
+struct DensityCall {
+  PairSPHGrid *p;
+  template <int DIM, class S> void operator()() { p->eval_density<DIM, S>(); }
+};
+struct WallCall {
+  PairSPHGrid *p;
+  template <int DIM, class S> void operator()() { p->eval_wall<DIM, S>(); }
+};
+struct ForceCall {
+  PairSPHGrid *p;
+  int terms;
+  template <int DIM, class S> void operator()()
+  {
+    p->call_forces<DIM, S>(terms, std::make_integer_sequence<int, PairSPHGrid::NTERMS>{});
+  }
+};
+}    // namespace LAMMPS_NS
+
+template <int DIM, class SHAPE, int... T>
+void PairSPHGrid::call_forces(int terms, std::integer_sequence<int, T...>)
+{
+  using Fn = void (PairSPHGrid::*)();
+  static constexpr Fn table[] = {&PairSPHGrid::eval_forces<DIM, SHAPE, T>...};
+  (this->*table[terms])();
+}
+
+/* ----------------------------------------------------------------------
+   summation density rho_i = sum_j m_j W(r_ij, hbar), self term included
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::density_summation()
+{
+  DensityCall call{this};
+  kern.dispatch(call);
+  if (force->newton_pair) {
+    stage = COMM_RHO;
+    comm->reverse_comm(this, 1);
+  }
+  stage = COMM_RHO;
+  comm->forward_comm(this, 1);
+}
+
+template <int DIM, class SHAPE> void PairSPHGrid::eval_density()
+{
+  using KE = KernelEval<DIM, SHAPE>;
+  const double kappa = SHAPE::kappa;
+  double **x = atom->x;
+  const int *type = atom->type;
+  const double *rmass = atom->rmass, *mass = atom->mass;
+  double *rho = fix->rho();
+  const double *h = fix->h();
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int newton_pair = force->newton_pair;
+
+  for (int i = 0; i < nall; i++) rho[i] = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    const double mi = rmass ? rmass[i] : mass[type[i]];
+    rho[i] = mi * KE::w(0.0, 1.0 / h[i]);
+  }
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist, *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2], hi = h[i];
+    const double mi = rmass ? rmass[i] : mass[type[i]];
+    const int *jlist = firstneigh[i];
+    double rhoi = 0.0;
+    for (int jj = 0; jj < numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double hbar = 0.5 * (hi + h[j]);
+      const double supp = kappa * hbar;
+      if (rsq >= supp * supp) continue;
+      const double w = KE::w(sqrt(rsq), 1.0 / hbar);
+      rhoi += (rmass ? rmass[j] : mass[type[j]]) * w;
+      if (newton_pair || j < nlocal) rho[j] += mi * w;
+    }
+    rho[i] += rhoi;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   Adami, Hu & Adams 2012: wall pressure from the fluid around each wall
+   particle (eq. 27), wall density from the inverted equation of state
+   (eq. 28), and the extrapolated wall velocity of the viscous term
+   (eq. 22-23: 2 v_w - sum_f v_f W_wf / sum_f W_wf for no-slip)
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::wall_state()
+{
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  for (int i = 0; i < nall; i++)
+    for (int k = 0; k < 8; k++) wallsum[i][k] = 0.0;
+
+  WallCall call{this};
+  kern.dispatch(call);
+
+  if (force->newton_pair) {
+    stage = COMM_WALLSUM;
+    comm->reverse_comm(this, 8);
+  }
+
+  const int *mask = atom->mask, *type = atom->type;
+  double **v = atom->v;
+  double *rho = fix->rho(), *p = fix->pressure();
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & wallbit)) continue;
+    const double *s = wallsum[i];
+    const Material &m = mat[type[i]];
+    if (s[0] > 0.0) {
+      // (g - a_w) . sum_f rho_f r_wf W_wf; the wall's own acceleration is taken as zero
+      const double gdot = wall_accel[0] * s[2] + wall_accel[1] * s[3] + wall_accel[2] * s[4];
+      p[i] = (s[1] + gdot) / s[0];
+      rho[i] = m.density(p[i]);
+      if (!(rho[i] > 0.0)) {    // tension beyond the equation of state: no wall suction
+        p[i] = m.pressure(m.rho0);
+        rho[i] = m.rho0;
+      }
+      for (int k = 0; k < 3; k++) vwall[i][k] = 2.0 * v[i][k] - s[5 + k] / s[0];
+    } else {
+      rho[i] = m.rho0;
+      p[i] = m.pressure(m.rho0);
+      for (int k = 0; k < 3; k++) vwall[i][k] = v[i][k];
+    }
+  }
+
+  stage = COMM_WALLSTATE;
+  comm->forward_comm(this, 5);
+
+  for (int i = 0; i < nall; i++) {
+    if (!(mask[i] & wallbit)) continue;
+    prhoinv[i] = 1.0 / rho[i];
+    prho2[i] = p[i] * prhoinv[i] * prhoinv[i];
+    if (av_alpha > 0.0 || av_beta > 0.0) csound[i] = mat[type[i]].sound_speed(rho[i]);
+  }
+}
+
+template <int DIM, class SHAPE> void PairSPHGrid::eval_wall()
+{
+  using KE = KernelEval<DIM, SHAPE>;
+  const double kappa = SHAPE::kappa;
+  double **x = atom->x, **v = atom->v;
+  const int *mask = atom->mask;
+  const double *rho = fix->rho(), *p = fix->pressure(), *h = fix->h();
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist, *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const bool wi = mask[i] & wallbit;
+    const int *jlist = firstneigh[i];
+    for (int jj = 0; jj < numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const bool wj = mask[j] & wallbit;
+      if (wi == wj) continue;    // only wall-fluid pairs
+      int w, fl;
+      if (wi) {
+        w = i;
+        fl = j;
+      } else {
+        if (!(newton_pair || j < nlocal)) continue;
+        w = j;
+        fl = i;
+      }
+      const double dx = x[w][0] - x[fl][0], dy = x[w][1] - x[fl][1], dz = x[w][2] - x[fl][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double hbar = 0.5 * (h[i] + h[j]);
+      const double supp = kappa * hbar;
+      if (rsq >= supp * supp) continue;
+      const double W = KE::w(sqrt(rsq), 1.0 / hbar);
+      double *s = wallsum[w];
+      s[0] += W;
+      s[1] += p[fl] * W;
+      s[2] += rho[fl] * dx * W;
+      s[3] += rho[fl] * dy * W;
+      s[4] += rho[fl] * dz * W;
+      s[5] += v[fl][0] * W;
+      s[6] += v[fl][1] * W;
+      s[7] += v[fl][2] * W;
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHGrid::forces()
+{
+  const int nall = atom->nlocal + atom->nghost;
+  int terms = 0;
+  if (evflag) terms |= EV;
+  if (viscosity_mode == MORRIS_VISCOSITY) {
+    bool any = false;
+    for (int t = 1; t <= atom->ntypes; t++) any = any || mat[t].mu > 0.0;
+    if (any) terms |= VISCOSITY;
+  }
+  if (av_alpha > 0.0 || av_beta > 0.0) terms |= ARTIFICIAL;
+  if (wall_mode != NO_WALL) terms |= WALL;
+  if (density_mode == CONTINUITY_DENSITY) terms |= CONTINUITY;
+
+  if (terms & CONTINUITY) {
+    double *drho = fix->drho();
+    for (int i = 0; i < nall; i++) drho[i] = 0.0;
+  }
+
+  ForceCall call{this, terms};
+  kern.dispatch(call);
+
+  if ((terms & CONTINUITY) && force->newton_pair) {
+    stage = COMM_DRHO;
+    comm->reverse_comm(this, 1);
+  }
+}
+
+template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
+{
+  using KE = KernelEval<DIM, SHAPE>;
+  constexpr bool EVFLAG = TERMS & EV;
+  constexpr bool VISC = TERMS & VISCOSITY;
+  constexpr bool AV = TERMS & ARTIFICIAL;
+  constexpr bool WALLS = TERMS & WALL;
+  constexpr bool CONT = TERMS & CONTINUITY;
+  const double kappa = SHAPE::kappa;
+
+  double **x = atom->x, **v = atom->v, **f = atom->f;
+  const int *mask = atom->mask;
+  double *drho = fix->drho();
+  const double *h = fix->h();
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const double inv_ftm2v = 1.0 / force->ftm2v;
+  const bool freeslip = wall_mode == ADAMI_FREESLIP;
+  const double alpha = av_alpha, beta = av_beta;
+  const double visc_eta2 = eta * eta;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist, *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double hi = h[i];
+    const double Pi = prho2[i], rhoinvi = prhoinv[i], mui = pmu[i];
+    const double mi = pmass[i] * inv_ftm2v;    // force = mass * acceleration / ftm2v
+    const double mi_rho = pmass[i];
+    const bool wi = WALLS && (mask[i] & wallbit);
+    const double *vi = (WALLS && wi && !freeslip) ? vwall[i] : v[i];
+    const double *vic = v[i];
+    const int *jlist = firstneigh[i];
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
+
+    for (int jj = 0; jj < numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double hbar = 0.5 * (hi + h[j]);
+      const double supp = kappa * hbar;
+      if (rsq >= supp * supp) continue;
+
+      bool wj = false;
+      if (WALLS) {
+        wj = mask[j] & wallbit;
+        if (wi && wj) continue;    // walls do not act on walls
+      }
+
+      const double hinv = 1.0 / hbar;
+      const double F = KE::gradient_factor(sqrt(rsq), hinv);    // grad_i W_ij = F (x_i - x_j)
+      const double mj = pmass[j];
+
+      // pressure: s * (x_i - x_j) is the acceleration of i per unit m_j
+      double s = -(Pi + prho2[j]) * F;
+
+      // continuity velocity difference (actual velocities)
+      const double cvx = vic[0] - v[j][0], cvy = vic[1] - v[j][1], cvz = vic[2] - v[j][2];
+
+      if (AV) {
+        const double vdotr = cvx * dx + cvy * dy + cvz * dz;
+        if (vdotr < 0.0) {
+          const double muij = hbar * vdotr / (rsq + 0.01 * hbar * hbar);
+          const double cbar = 0.5 * (csound[i] + csound[j]);
+          const double rhobar_inv = 2.0 / (1.0 / rhoinvi + 1.0 / prhoinv[j]);
+          s -= (-alpha * cbar * muij + beta * muij * muij) * rhobar_inv * F;
+        }
+      }
+
+      double fx = s * dx, fy = s * dy, fz = s * dz;
+
+      if (VISC) {
+        bool on = true;
+        double vjx = v[j][0], vjy = v[j][1], vjz = v[j][2];
+        if (WALLS) {
+          if (freeslip && (wi || wj)) on = false;
+          else if (wj) {
+            vjx = vwall[j][0];
+            vjy = vwall[j][1];
+            vjz = vwall[j][2];
+          }
+        }
+        if (on) {
+          const double kv =
+              (mui + pmu[j]) * F * rsq * rhoinvi * prhoinv[j] / (rsq + visc_eta2 * hbar * hbar);
+          fx += kv * (vi[0] - vjx);
+          fy += kv * (vi[1] - vjy);
+          fz += kv * (vi[2] - vjz);
+        }
+      }
+
+      const double mm = mi * mj;
+      fx *= mm;
+      fy *= mm;
+      fz *= mm;
+      fxi += fx;
+      fyi += fy;
+      fzi += fz;
+
+      const bool own_j = newton_pair || j < nlocal;
+      if (own_j) {
+        f[j][0] -= fx;
+        f[j][1] -= fy;
+        f[j][2] -= fz;
+      }
+
+      if (CONT) {
+        const double dv = (cvx * dx + cvy * dy + cvz * dz) * F;
+        drhoi += mj * dv;
+        if (own_j) drho[j] += mi_rho * dv;
+      }
+
+      if (EVFLAG) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, fz, dx, dy, dz);
+    }
+    f[i][0] += fxi;
+    f[i][1] += fyi;
+    f[i][2] += fzi;
+    if (CONT) drho[i] += drhoi;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+int PairSPHGrid::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  const double *rho = fix->rho();
+  int m = 0;
+  if (stage == COMM_RHO) {
+    for (int k = 0; k < n; k++) buf[m++] = rho[list[k]];
+  } else if (stage == COMM_WALLSTATE) {
+    const double *p = fix->pressure();
+    for (int k = 0; k < n; k++) {
+      const int j = list[k];
+      buf[m++] = rho[j];
+      buf[m++] = p[j];
+      buf[m++] = vwall[j][0];
+      buf[m++] = vwall[j][1];
+      buf[m++] = vwall[j][2];
+    }
+  }
+  return m;
+}
+
+void PairSPHGrid::unpack_forward_comm(int n, int first, double *buf)
+{
+  double *rho = fix->rho();
+  const int last = first + n;
+  int m = 0;
+  if (stage == COMM_RHO) {
+    for (int i = first; i < last; i++) rho[i] = buf[m++];
+  } else if (stage == COMM_WALLSTATE) {
+    double *p = fix->pressure();
+    for (int i = first; i < last; i++) {
+      rho[i] = buf[m++];
+      p[i] = buf[m++];
+      vwall[i][0] = buf[m++];
+      vwall[i][1] = buf[m++];
+      vwall[i][2] = buf[m++];
+    }
+  }
+}
+
+int PairSPHGrid::pack_reverse_comm(int n, int first, double *buf)
+{
+  const int last = first + n;
+  int m = 0;
+  if (stage == COMM_RHO) {
+    const double *rho = fix->rho();
+    for (int i = first; i < last; i++) buf[m++] = rho[i];
+  } else if (stage == COMM_DRHO) {
+    const double *drho = fix->drho();
+    for (int i = first; i < last; i++) buf[m++] = drho[i];
+  } else if (stage == COMM_WALLSUM) {
+    for (int i = first; i < last; i++)
+      for (int k = 0; k < 8; k++) buf[m++] = wallsum[i][k];
+  }
+  return m;
+}
+
+void PairSPHGrid::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  if (stage == COMM_RHO) {
+    double *rho = fix->rho();
+    for (int k = 0; k < n; k++) rho[list[k]] += buf[m++];
+  } else if (stage == COMM_DRHO) {
+    double *drho = fix->drho();
+    for (int k = 0; k < n; k++) drho[list[k]] += buf[m++];
+  } else if (stage == COMM_WALLSUM) {
+    for (int k = 0; k < n; k++)
+      for (int c = 0; c < 8; c++) wallsum[list[k]][c] += buf[m++];
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void *PairSPHGrid::extract(const char *str, int &dim)
+{
+  dim = 0;
+  if (strcmp(str, "hmax") == 0) return (void *) &h_max;
+  return nullptr;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairSPHGrid::memory_usage()
+{
+  double bytes = Pair::memory_usage();
+  bytes += 5.0 * nmax * sizeof(double);
+  if (wallsum) bytes += 11.0 * nmax * sizeof(double);
+  return bytes;
+}

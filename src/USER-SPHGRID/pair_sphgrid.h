@@ -1,0 +1,106 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   USER-SPHGRID: pair sphgrid, weakly compressible SPH with a smoothing
+   length per particle, on LAMMPS's binned neighbour lists sized as the
+   grid of Afanasiev, Makarchuk & Popov (cells of kappa h_max (1 + eps)).
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(sphgrid,PairSPHGrid);
+// clang-format on
+#else
+
+#ifndef LMP_PAIR_SPHGRID_H
+#define LMP_PAIR_SPHGRID_H
+
+#include "pair.h"
+#include "sphgrid_kernel.h"
+#include "sphgrid_material.h"
+
+#include <utility>
+
+namespace LAMMPS_NS {
+
+class FixSPHGrid;
+
+class PairSPHGrid : public Pair {
+ public:
+  PairSPHGrid(class LAMMPS *);
+  ~PairSPHGrid() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void *extract(const char *, int &) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
+  double memory_usage() override;
+
+  // the terms a deck switches on; each is a template bit of the pair loop
+  enum Term { EV = 1, VISCOSITY = 2, ARTIFICIAL = 4, WALL = 8, CONTINUITY = 16, NTERMS = 32 };
+
+  const SPHGrid::Kernel &kernel() const { return kern; }
+  const SPHGrid::Material &material(int type) const { return mat[type]; }
+  bool continuity() const { return density_mode == CONTINUITY_DENSITY; }
+  double hmax() const { return h_max; }
+  int wall_groupbit() const { return wallbit; }
+
+ protected:
+  enum { CONTINUITY_DENSITY, SUMMATION_DENSITY };
+  enum { NO_VISCOSITY, MORRIS_VISCOSITY };
+  enum { NO_WALL, ADAMI_NOSLIP, ADAMI_FREESLIP };
+  enum { BINS_PAPER, BINS_LAMMPS };
+  enum CommStage { COMM_RHO, COMM_WALLSUM, COMM_WALLSTATE, COMM_DRHO };
+
+  SPHGrid::Kernel kern;
+  bool kernel_set;
+  int density_mode, viscosity_mode, wall_mode, bins_mode;
+  double av_alpha, av_beta;
+  double eps;     // the paper's cell margin
+  double eta;     // viscous regularisation eta / hbar
+  double wall_accel[3];
+  int wallgroup, wallbit;
+  char *wallgroup_name;
+
+  SPHGrid::Material *mat;    // per type, 1..ntypes
+  double h_max;              // largest h over all ranks when the lists were sized
+  double binsize_set;        // bin size this style last gave neighbor (0: none)
+
+  FixSPHGrid *fix;
+  int nmax;
+  // per local and ghost particle, refreshed every step so the pair loop does
+  // no division, pow or type lookup
+  double *pmass;        // mass
+  double *prho2;        // p / rho^2
+  double *prhoinv;      // 1 / rho
+  double *pmu;          // dynamic viscosity
+  double *csound;       // sound speed (artificial viscosity only)
+  double **wallsum;     // Adami sums per wall particle: W, pW, rho r W (3), v W (3)
+  double **vwall;       // wall velocity seen by the viscous term
+  CommStage stage;
+
+  void allocate();
+  void grow(int);
+  void prepare_particles(int n);
+  void density_summation();
+  void wall_state();
+  void forces();
+
+  template <int DIM, class SHAPE> void eval_density();
+  template <int DIM, class SHAPE> void eval_wall();
+  template <int DIM, class SHAPE, int TERMS> void eval_forces();
+  template <int DIM, class SHAPE, int... T>
+  void call_forces(int terms, std::integer_sequence<int, T...>);
+
+  friend struct DensityCall;
+  friend struct WallCall;
+  friend struct ForceCall;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

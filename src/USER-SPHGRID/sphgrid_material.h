@@ -1,0 +1,59 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   USER-SPHGRID: per-type material of weakly compressible SPH: the equation
+   of state and the dynamic viscosity. Shared by the pair style (pressure,
+   Adami wall density), the fix (time-step limits) and the compute.
+
+   Tait:   p = B ((rho/rho0)^gamma - 1) + p_b,  B = c0^2 rho0 / gamma
+           (Monaghan, J. Comput. Phys. 110 (1994) 399, eq. 3.3; Batchelor 1967)
+   linear: p = c0^2 (rho - rho0) + p_b   (Morris, Fox & Zhu 1997, eq. 10)
+   Sound speed c = sqrt(dp/drho); the inverse rho(p) gives the wall density of
+   Adami, Hu & Adams, J. Comput. Phys. 231 (2012) 7057, eq. 28.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_SPHGRID_MATERIAL_H
+#define LMP_SPHGRID_MATERIAL_H
+
+#include <cmath>
+
+namespace LAMMPS_NS {
+namespace SPHGrid {
+
+  struct Material {
+    enum EOS { NONE = 0, TAIT, LINEAR };
+    int eos = NONE;
+    double rho0 = 0.0;     // reference density
+    double c0 = 0.0;       // reference sound speed
+    double gamma = 7.0;    // Tait exponent
+    double pb = 0.0;       // background pressure
+    double mu = 0.0;       // dynamic viscosity
+    double B = 0.0;        // Tait stiffness c0^2 rho0 / gamma (derived)
+
+    bool is_set() const { return eos != NONE; }
+    void finish() { B = (eos == TAIT) ? c0 * c0 * rho0 / gamma : c0 * c0; }
+
+    double pressure(double rho) const
+    {
+      if (eos == TAIT) return B * (std::pow(rho / rho0, gamma) - 1.0) + pb;
+      return B * (rho - rho0) + pb;
+    }
+    double sound_speed(double rho) const
+    {
+      if (eos == TAIT) return c0 * std::pow(rho / rho0, 0.5 * (gamma - 1.0));
+      return c0;
+    }
+    // inverse of pressure(); a tension below the Tait limit -B + p_b maps to rho -> 0
+    double density(double p) const
+    {
+      if (eos == TAIT) {
+        const double base = (p - pb) / B + 1.0;
+        return base > 0.0 ? rho0 * std::pow(base, 1.0 / gamma) : 0.0;
+      }
+      return rho0 + (p - pb) / B;
+    }
+    double kinematic_viscosity() const { return mu / rho0; }
+  };
+
+}    // namespace SPHGrid
+}    // namespace LAMMPS_NS
+
+#endif
