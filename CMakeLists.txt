@@ -32,15 +32,20 @@ if(SPHGRID_SANITIZE)
 endif()
 
 set(SPHGRID_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/USER-SPHGRID)
-set(SPHGRID_SOURCES
-  ${SPHGRID_DIR}/sphgrid_plugin.cpp
+set(SPHGRID_STYLE_SOURCES
   ${SPHGRID_DIR}/sphgrid_kernel.cpp
   ${SPHGRID_DIR}/pair_sphgrid.cpp
   ${SPHGRID_DIR}/fix_sphgrid.cpp
   ${SPHGRID_DIR}/compute_sphgrid_atom.cpp)
 
+# the styles, compiled once for every plugin variant
+add_library(sphgrid_styles OBJECT ${SPHGRID_STYLE_SOURCES})
+target_include_directories(sphgrid_styles PRIVATE ${SPHGRID_DIR})
+target_link_libraries(sphgrid_styles PRIVATE lammps)
+target_compile_options(sphgrid_styles PRIVATE -Wall -Wextra -Wno-unused-parameter)
+
 function(sphgrid_plugin target)
-  add_library(${target} MODULE ${SPHGRID_SOURCES})
+  add_library(${target} MODULE ${SPHGRID_DIR}/sphgrid_plugin.cpp $<TARGET_OBJECTS:sphgrid_styles>)
   target_include_directories(${target} PRIVATE ${SPHGRID_DIR})
   target_link_libraries(${target} PRIVATE lammps)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter)

@@ -1,1 +1,51 @@
+# USER-SPHGRID test suite: one CTest run of
+#   (a) GoogleTest unit tests of the kernels (no LAMMPS needed),
+#   (b) LAMMPS-driven tests with the plugin loaded (pytest, the `lammps` module and `lmp`),
+#   (c) pytest of the Python package in python/,
+#   (d) the tests of parallel code again under mpirun -np 2 and -np 4.
+# Labels: unit, lammps, python, mpi.
 
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(test_kernel test_kernel.cpp ${SPHGRID_DIR}/sphgrid_kernel.cpp)
+target_include_directories(test_kernel PRIVATE ${SPHGRID_DIR})
+target_link_libraries(test_kernel PRIVATE GTest::gtest_main)
+gtest_discover_tests(test_kernel PROPERTIES LABELS unit)
+
+# A plugin that believes it was built for another LAMMPS: it must refuse to load.
+sphgrid_plugin(sphgrid_wrongversion_plugin)
+target_compile_definitions(sphgrid_wrongversion_plugin PRIVATE
+  "SPHGRID_EXPECTED_LAMMPS_VERSION=\"1 Jan 2000\"")
+
+set(SPHGRID_PYTHON "" CACHE FILEPATH "Python with the lammps module, numpy and pytest")
+set(SPHGRID_LMP "" CACHE FILEPATH "The lmp executable of the LAMMPS the plugin is built for")
+if(NOT SPHGRID_PYTHON OR NOT SPHGRID_LMP)
+  message(WARNING "SPHGRID_PYTHON or SPHGRID_LMP not set: only the GoogleTest tests are registered "
+    "(scripts/setup.sh sets both)")
+  return()
+endif()
+
+find_program(MPIEXEC_EXECUTABLE NAMES mpirun mpiexec REQUIRED)
+set(SPHGRID_TEST_ENV
+  "SPHGRID_PLUGIN=$<TARGET_FILE:sphgridplugin>"
+  "SPHGRID_WRONGVERSION_PLUGIN=$<TARGET_FILE:sphgrid_wrongversion_plugin>"
+  "SPHGRID_LMP=${SPHGRID_LMP}"
+  "SPHGRID_MPIEXEC=${MPIEXEC_EXECUTABLE}"
+  "SPHGRID_EXAMPLES=${CMAKE_SOURCE_DIR}/examples"
+  "OMPI_ALLOW_RUN_AS_ROOT=1" "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
+  "OMPI_MCA_rmaps_base_oversubscribe=1" "OMP_NUM_THREADS=1")
+
+set(PYTEST ${SPHGRID_PYTHON} -m pytest -q -p no:cacheprovider)
+
+add_test(NAME lammps COMMAND ${PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/lammps)
+set_tests_properties(lammps PROPERTIES LABELS lammps ENVIRONMENT "${SPHGRID_TEST_ENV};SPHGRID_NP=1")
+
+foreach(np 2 4)
+  add_test(NAME lammps_mpi_np${np} COMMAND ${PYTEST} -m mpi ${CMAKE_CURRENT_SOURCE_DIR}/lammps)
+  set_tests_properties(lammps_mpi_np${np} PROPERTIES LABELS "lammps;mpi"
+    ENVIRONMENT "${SPHGRID_TEST_ENV};SPHGRID_NP=${np}")
+endforeach()
+
+add_test(NAME python COMMAND ${PYTEST} ${CMAKE_SOURCE_DIR}/python/tests)
+set_tests_properties(python PROPERTIES LABELS python ENVIRONMENT "${SPHGRID_TEST_ENV}")

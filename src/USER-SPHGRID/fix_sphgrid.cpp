@@ -411,9 +411,10 @@ FixSPHGrid::Limits FixSPHGrid::limits()
     const SPHGrid::Material &m = pair->material(type[i]);
     const double hi = hh[i];
     const double vmag = sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
-    const double c = m.sound_speed(r[i] > 0.0 ? r[i] : m.rho0);
+    const double rhoi = r[i] > 0.0 ? r[i] : m.rho0;    // a broken state still gets limits
+    const double c = m.sound_speed(rhoi);
     lim[0] = MIN(lim[0], c_cfl * hi / (c + vmag));
-    if (m.mu > 0.0) lim[1] = MIN(lim[1], c_viscous * hi * hi * r[i] / m.mu);
+    if (m.mu > 0.0) lim[1] = MIN(lim[1], c_viscous * hi * hi * rhoi / m.mu);
     const double fmag = sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]);
     const double amag = fmag * ftm2v / (rmass ? rmass[i] : mass[type[i]]);
     if (amag > 0.0) lim[2] = MIN(lim[2], c_force * sqrt(hi / amag));

@@ -1,0 +1,113 @@
+"""Bad input: every keyword and value of every style gives a clear LAMMPS
+ERROR naming what is wrong, and `lmp` exits non-zero (no crash, no hang)."""
+
+import pytest
+
+from conftest import PLUGIN, lattice_deck, run_lmp
+
+
+def deck(pair="wendland/c2", coeff="* * tait 1000.0 10.0 7.0 mu 1.0e-3", fix="h 0.0013", ntypes=1,
+         tail="run 1", pre=""):
+    """A 2D lattice with a wall group, with one line replaced by the case."""
+    return f"""
+units si
+dimension 2
+atom_style atomic
+boundary p p p
+lattice sq 1.0e-3
+region box block 0 8 0 8 -0.5 0.5
+create_box {ntypes} box
+create_atoms 1 box
+region low block INF INF 0 2 INF INF
+group walls region low
+group fluid subtract all walls
+mass * 1.0e-3
+plugin load {PLUGIN}
+{pre}
+pair_style sphgrid {pair}
+pair_coeff {coeff}
+neighbor 1.0e-4 bin
+fix sph fluid sphgrid {fix}
+fix 2d all enforce2d
+{tail}
+"""
+
+
+MISSING = "missing argument"
+CASES = {
+    # pair_style
+    "no-kernel": (deck(pair=""), "Illegal pair_style sphgrid command: missing kernel; use one of cubic, quintic"),
+    "unknown-kernel": (deck(pair="lucy"), "Unknown kernel 'lucy' in pair_style sphgrid: use one of cubic"),
+    "density-value": (deck(pair="cubic density exact"), "Unknown density 'exact' in pair_style sphgrid: use continuity or summation"),
+    "density-missing": (deck(pair="cubic density"), MISSING),
+    "viscosity-value": (deck(pair="cubic viscosity sph"), "Unknown viscosity 'sph' in pair_style sphgrid: use morris or none"),
+    "viscosity-missing": (deck(pair="cubic viscosity"), MISSING),
+    "eta-zero": (deck(pair="cubic eta 0"), "pair_style sphgrid eta 0: the viscous regularisation eta/h must be in (0, 0.5]"),
+    "eta-large": (deck(pair="cubic eta 0.9"), "eta/h must be in (0, 0.5]"),
+    "eta-text": (deck(pair="cubic eta small"), "Expected floating point parameter instead of 'small'"),
+    "artificial-negative": (deck(pair="cubic artificial -0.1 0"), "pair_style sphgrid artificial alpha -0.1 beta 0: both must be >= 0"),
+    "artificial-missing": (deck(pair="cubic artificial 0.1"), MISSING),
+    "wall-model": (deck(pair="cubic wall walls mirror noslip"), "Unknown wall model 'mirror' in pair_style sphgrid: use adami"),
+    "wall-condition": (deck(pair="cubic wall walls adami sticky"), "Unknown wall condition 'sticky' in pair_style sphgrid: use noslip or freeslip"),
+    "wall-missing": (deck(pair="cubic wall walls adami"), MISSING),
+    "wall-group": (deck(pair="cubic wall nowhere adami noslip"), "pair_style sphgrid wall group 'nowhere' does not exist"),
+    "accel-without-wall": (deck(pair="cubic accel 0 -9.8 0"), "pair_style sphgrid accel is the body acceleration of the Adami wall pressure: it needs the wall keyword"),
+    "accel-missing": (deck(pair="cubic wall walls adami noslip accel 0 -9.8"), MISSING),
+    "bins-value": (deck(pair="cubic bins half"), "Unknown bins 'half' in pair_style sphgrid: use paper or lammps"),
+    "eps-negative": (deck(pair="cubic eps -0.1"), "pair_style sphgrid eps -0.1 is out of range: use 0 <= eps <= 1"),
+    "eps-large": (deck(pair="cubic eps 2"), "is out of range: use 0 <= eps <= 1"),
+    "pair-keyword": (deck(pair="cubic shift yes"), "Unknown pair_style sphgrid keyword 'shift': use density, viscosity, eta, artificial, wall, accel, bins or eps"),
+    # pair_coeff
+    "coeff-unlike-types": (deck(coeff="1 2 tait 1000.0 10.0 7.0", ntypes=2), "pair sphgrid sets a material per particle type; give the same type or range twice"),
+    "coeff-eos": (deck(coeff="* * ideal 1000.0 10.0"), "Unknown equation of state 'ideal' in pair_coeff for pair sphgrid: use tait or linear"),
+    "coeff-tait-missing": (deck(coeff="* * tait 1000.0 10.0"), MISSING),
+    "coeff-linear-missing": (deck(coeff="* * linear 1000.0"), MISSING),
+    "coeff-rho0": (deck(coeff="* * tait -1000.0 10.0 7.0"), "reference density rho0 = -1000 must be > 0"),
+    "coeff-c0": (deck(coeff="* * linear 1000.0 0"), "sound speed c0 = 0 must be > 0"),
+    "coeff-gamma": (deck(coeff="* * tait 1000.0 10.0 0"), "Tait exponent gamma = 0 must be > 0"),
+    "coeff-mu": (deck(coeff="* * tait 1000.0 10.0 7.0 mu -1"), "dynamic viscosity mu = -1 must be >= 0"),
+    "coeff-keyword": (deck(coeff="* * tait 1000.0 10.0 7.0 nu 1e-6"), "Unknown pair_coeff keyword 'nu' for pair sphgrid: use pb or mu"),
+    "coeff-keyword-missing": (deck(coeff="* * tait 1000.0 10.0 7.0 mu"), MISSING),
+    "coeff-type-unset": (deck(coeff="1 1 tait 1000.0 10.0 7.0", ntypes=2), "All pair coeffs are not set"),
+    "coeff-type-range": (deck(coeff="3 3 tait 1000.0 10.0 7.0"), "Numeric index 3 is out of bounds (1-1)"),
+    # fix sphgrid
+    "fix-h": (deck(fix="h -1"), "fix sphgrid h -1: the value must be > 0"),
+    "fix-h-missing": (deck(fix="h"), MISSING),
+    "fix-adaptive": (deck(fix="h 0.0013 adaptive maybe"), "Expected boolean parameter instead of 'maybe'"),
+    "fix-cfl": (deck(fix="h 0.0013 cfl 0"), "fix sphgrid cfl 0: the value must be > 0"),
+    "fix-viscous": (deck(fix="h 0.0013 viscous -1"), "fix sphgrid viscous -1: the value must be > 0"),
+    "fix-force": (deck(fix="h 0.0013 force 0"), "fix sphgrid force 0: the value must be > 0"),
+    "fix-safety": (deck(fix="h 0.0013 safety 1.5"), "fix sphgrid safety 1.5: the safety factor must be in (0, 1]"),
+    "fix-dtmax": (deck(fix="h 0.0013 dtmax 0"), "fix sphgrid dtmax 0: the value must be > 0"),
+    "fix-dtmin-dtmax": (deck(fix="h 0.0013 dtmin 1 dtmax 0.1"), "fix sphgrid dtmin 1 is larger than dtmax 0.1"),
+    "fix-densitylimit": (deck(fix="h 0.0013 densitylimit 0"), "fix sphgrid densitylimit 0: the largest allowed |rho/rho0 - 1| must be > 0"),
+    "fix-check": (deck(fix="h 0.0013 check -2"), "fix sphgrid check -2: use a step interval >= 1, or 0 for no checks"),
+    "fix-keyword": (deck(fix="h 0.0013 integrator rk4"), "Unknown fix sphgrid keyword 'integrator': use h, adaptive"),
+    "fix-no-h": (deck(fix=""), "fix sphgrid: 64 particles have no smoothing length: give the fix the h keyword or set d_h"),
+    "fix-set-h-negative": (deck(tail="set atom 5 d_h -0.001\nrun 1"), "particles have a smoothing length h <= 0 or not a number (atom 5 among them): h must be > 0"),
+    "fix-set-rho-negative": (deck(tail="set atom 5 d_rho -1\nrun 1"), "particles have a density <= 0 or not a number"),
+    "fix-own-h-without-ghost": (deck(pre="fix mine all property/atom d_h"), "per-atom property d_h must be a double vector with ghost yes"),
+    "fix-two": (deck(tail="fix sph2 walls sphgrid h 0.0013\nrun 1"), "pair_style sphgrid needs exactly one fix sphgrid, which holds the SPH state (found 2)"),
+    "fix-missing": (deck(tail="unfix sph\nrun 1"), "pair_style sphgrid needs exactly one fix sphgrid, which holds the SPH state (found 0)"),
+    "fix-without-pair": (deck(tail="pair_style zero 0.003\npair_coeff * *\nrun 1"), "fix sphgrid needs pair_style sphgrid"),
+    "fix-respa": (deck(tail="run_style respa 2 2\nrun 1"), "fix sphgrid does not support run_style respa"),
+    "mass-unset": (deck().replace("mass * 1.0e-3", ""), "Not all per-type masses are set"),
+    # compute sphgrid/atom
+    "compute-no-values": (deck(tail="compute s all sphgrid/atom\nrun 1"), "Illegal compute sphgrid/atom command: name one or more of rho, drho, p, h, neighbors, wsum"),
+    "compute-value": (deck(tail="compute s all sphgrid/atom rho velocity\nrun 1"), "Unknown compute sphgrid/atom value 'velocity': use rho, drho, p, h, neighbors or wsum"),
+    "compute-without-pair": (deck(tail="compute s all sphgrid/atom rho\nunfix sph\npair_style zero 0.003\npair_coeff * *\nfix nve all nve\ndump d all custom 1 d.txt id c_s\nrun 1"), "compute sphgrid/atom needs pair_style sphgrid"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_bad_input(case, tmp_path):
+    text, expected = CASES[case]
+    r = run_lmp(text, tmp_path, timeout=60)
+    assert r.rc != 0, f"{case}: lmp exited 0\n{r.out[-2000:]}"
+    assert "ERROR" in r.out and expected in r.out, f"{case}: expected '{expected}' in\n{r.out[-2000:]}"
+    assert "Segmentation" not in r.out and "signal" not in r.out.lower()
+
+
+def test_good_deck_runs(tmp_path):
+    """The base deck of the cases above is itself valid: each case fails for its own change."""
+    run_lmp(deck(), tmp_path).ok()
