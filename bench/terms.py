@@ -1,0 +1,98 @@
+"""Benchmark: what each optional term of pair sphgrid costs, and that a term
+a deck does not switch on costs nothing (compile-time dispatch).
+
+Runs bench/in.terms for each variant, alternating the variants in every
+round (this machine is noisy), and reports the median LAMMPS "Pair" time per
+step from LAMMPS's own timer breakdown, and its ratio to the minimal variant.
+
+    .venv/bin/python bench/terms.py [--N 128] [--steps 200] [--rounds 5]
+
+Writes bench/results/terms.json and bench/results/terms.md.
+"""
+
+import argparse
+import json
+import os
+import platform
+import re
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+VARIANTS = [
+    # name, pair_style options, mu
+    ("pressure only (viscosity none, mu 0)", "viscosity none", 0.0),
+    ("viscosity morris with mu = 0 (term compiled out)", "", 0.0),
+    ("artificial 0 0 (term compiled out)", "viscosity none artificial 0 0", 0.0),
+    ("+ Morris viscosity", "", 1.0e-3),
+    ("+ artificial viscosity", "artificial 0.1 0.0", 1.0e-3),
+    ("+ Adami walls", "wall walls adami noslip", 1.0e-3),
+    ("summation density instead of continuity", "density summation", 1.0e-3),
+    ("everything on", "density summation artificial 0.1 0.1 wall walls adami noslip", 1.0e-3),
+]
+
+
+def env():
+    e = {}
+    for line in (HERE.parent / "build" / "sphgrid.env").read_text().splitlines():
+        k, v = line.split("=", 1)
+        e[k] = v
+    return e
+
+
+def run(e, N, steps, options, mu, workdir):
+    cmd = [e["SPHGRID_LMP"], "-in", str(HERE / "in.terms"), "-log", "none", "-nocite",
+           "-var", "plugin", e["SPHGRID_PLUGIN"], "-var", "N", str(N), "-var", "steps", str(steps),
+           "-var", "options", options, "-var", "mu", str(mu)]
+    out = subprocess.run(cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                         env=dict(os.environ, OMP_NUM_THREADS="1"), check=True).stdout
+    pair = float(re.search(r"^Pair\s*\|\s*([0-9.eE+-]+)", out, re.M).group(1))
+    loop = float(re.search(r"Loop time of ([0-9.eE+-]+)", out).group(1))
+    natoms = int(re.search(r"with (\d+) atoms", out).group(1))
+    return pair / steps, loop / steps, natoms
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--N", type=int, default=128)
+    ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--rounds", type=int, default=5)
+    a = ap.parse_args()
+    e = env()
+    work = HERE / "results" / "tmp"
+    work.mkdir(parents=True, exist_ok=True)
+    pair = {v[0]: [] for v in VARIANTS}
+    loop = {v[0]: [] for v in VARIANTS}
+    natoms = None
+    for r in range(a.rounds):
+        for name, opts, mu in VARIANTS:
+            p, l, natoms = run(e, a.N, a.steps, opts, mu, work)
+            pair[name].append(p)
+            loop[name].append(l)
+        print(f"round {r + 1}/{a.rounds} done", flush=True)
+    base = float(np.median(pair[VARIANTS[0][0]]))
+    rows = []
+    for name, opts, mu in VARIANTS:
+        med = float(np.median(pair[name]))
+        rows.append({"variant": name, "options": opts, "mu": mu, "pair_per_step_s": med,
+                     "loop_per_step_s": float(np.median(loop[name])), "ratio_to_minimal": med / base,
+                     "samples": pair[name]})
+    res = {"benchmark": "terms", "N_across": a.N, "natoms": natoms, "steps": a.steps, "rounds": a.rounds,
+           "machine": platform.processor() or platform.machine(), "date": time.strftime("%Y-%m-%d"),
+           "rows": rows}
+    out = HERE / "results"
+    (out / "terms.json").write_text(json.dumps(res, indent=1))
+    md = [f"# Cost of the optional pair terms ({natoms} particles, 2D, Wendland C2, h/dx = 1.5, 1 rank)", "",
+          f"Median over {a.rounds} alternating rounds of LAMMPS's Pair time per step; script bench/terms.py.", "",
+          "| variant | pair_style options | Pair time per step (ms) | ratio to minimal |", "|---|---|---|---|"]
+    for r in rows:
+        md.append(f"| {r['variant']} | `{r['options']}` | {1e3 * r['pair_per_step_s']:.3f} | {r['ratio_to_minimal']:.3f} |")
+    (out / "terms.md").write_text("\n".join(md) + "\n")
+    print("\n".join(md))
+
+
+if __name__ == "__main__":
+    main()
