@@ -67,6 +67,7 @@ FixSPHGrid::FixSPHGrid(LAMMPS *lmp, int narg, char **arg) :
   check_every = 1;
   last = {BIG, BIG, BIG};
   laststep = -1;
+  first_step_checked = false;
   index_rho = index_drho = index_p = index_h = -1;
 
   auto positive = [&](int iarg, const char *kw) {
@@ -135,10 +136,8 @@ FixSPHGrid::FixSPHGrid(LAMMPS *lmp, int narg, char **arg) :
 
 FixSPHGrid::~FixSPHGrid()
 {
-  if (modify->nfix) {
-    if (id_h && modify->get_fix_by_id(id_h)) modify->delete_fix(id_h);
-    if (id_state && modify->get_fix_by_id(id_state)) modify->delete_fix(id_state);
-  }
+  // The property/atom fixes stay: the state survives unfix or a re-defined
+  // fix sphgrid (which then finds and reuses it); clear removes them with the rest.
   delete[] id_h;
   delete[] id_state;
 }
@@ -237,6 +236,7 @@ void FixSPHGrid::init_state(PairSPHGrid *p)
     }
     if (r[i] == 0.0) r[i] = p->material(type[i]).rho0;
     if (!(r[i] > 0.0)) bad_rho++;
+    if (!p->continuity()) drho()[i] = 0.0;    // not used by summation density
   }
   bigint all[3], local[3] = {nlocal_unset, bad_h, bad_rho};
   MPI_Allreduce(local, all, 3, MPI_LMP_BIGINT, MPI_SUM, world);
@@ -260,16 +260,26 @@ void FixSPHGrid::init_state(PairSPHGrid *p)
 void FixSPHGrid::setup(int)
 {
   last = limits();
+  if (adaptive) set_timestep(last.min());
+  else warn_if_above_limits("at set-up");
+  first_step_checked = false;
+}
+
+/* ----------------------------------------------------------------------
+   a fixed time step above a limit gets a warning that names the limit; it
+   is checked at set-up and once more after the first step, when the forces
+   of fixes defined after this one (fix gravity, fix addforce) are included
+------------------------------------------------------------------------- */
+
+void FixSPHGrid::warn_if_above_limits(const char *when)
+{
   const double limit = last.min();
-  if (adaptive) {
-    set_timestep(limit);
-  } else if (update->dt > limit && comm->me == 0) {
+  if (update->dt > limit && comm->me == 0)
     error->warning(FLERR,
                    "fix sphgrid: time step {:.6g} exceeds the {} limit {:.6g} of Morris et al. "
-                   "1997 (cfl {:.6g}, viscous {:.6g}, force {:.6g}): lower the timestep or use "
+                   "1997 {} (cfl {:.6g}, viscous {:.6g}, force {:.6g}): lower the timestep or use "
                    "fix sphgrid adaptive yes",
-                   update->dt, last.which(), limit, last.cfl, last.viscous, last.force);
-  }
+                   update->dt, last.which(), limit, when, last.cfl, last.viscous, last.force);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -329,7 +339,12 @@ void FixSPHGrid::end_of_step()
   if (adaptive) {
     last = limits();
     set_timestep(last.min());
+  } else if (!first_step_checked) {
+    const double before = last.min();
+    last = limits();
+    if (last.min() < before && update->dt <= before) warn_if_above_limits("after the first step");
   }
+  first_step_checked = true;
 }
 
 /* ----------------------------------------------------------------------

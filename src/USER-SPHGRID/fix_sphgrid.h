@@ -64,6 +64,9 @@ class FixSPHGrid : public Fix {
   PairSPHGrid *pair;
   Limits last;
   bigint laststep;
+  bool first_step_checked;
+
+  void warn_if_above_limits(const char *);
 
   void find_state();
   void check_state();

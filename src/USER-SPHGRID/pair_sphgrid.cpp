@@ -14,9 +14,9 @@
      (1997) 214, eq. 8)
        dv_i/dt += sum_j m_j (mu_i + mu_j) r_ij.grad_i W_ij v_ij
                         / (rho_i rho_j (r_ij^2 + eta^2 hbar^2));
-     Morris's eta = 0.1 biases the viscous term low by about 1.5 % on a
-     lattice (doc/src/pair_sphgrid.rst); the default eta = 0.01 keeps r = 0
-     finite at a 0.015 % bias;
+     Morris's eta = 0.1 biases the viscous term low by 0.6 % to 1.5 % on a
+     lattice, depending on kernel and h/dx (doc/src/pair_sphgrid.rst); the
+     default eta = 0.01 keeps r = 0 finite at a ~0.01 % bias;
    - Monaghan artificial viscosity (Monaghan 1992, eq. 4.1-4.2);
    - density by the continuity equation
        drho_i/dt = sum_j m_j v_ij . grad_i W_ij   (Monaghan 1992, eq. 2.12)
@@ -355,29 +355,33 @@ void PairSPHGrid::init_style()
   neighbor->add_request(this);
 
   // The paper's grid: cells of side kappa h_max (1 + eps) and a stencil of the
-  // own and adjacent cells. LAMMPS's stencil covers the list cut-off
-  // kappa h_max + skin, so the bins are at least that wide to keep the 3^d stencil.
+  // own and adjacent cells. LAMMPS's stencil must cover the list cut-off
+  // kappa h_max + skin, so the neighbor skin plays the part of the paper's
+  // margin: the cell is kappa h_max (1 + max(eps, skin / (kappa h_max))) and
+  // the stencil stays 3^d.
   const double cutoff = kern.support() * h_max;
-  const double paper_cell = cutoff * (1.0 + eps);
+  const double eps_eff = MAX(eps, neighbor->skin / cutoff);
   const bool user_bins = neighbor->binsizeflag && neighbor->binsize_user != binsize_set;
-  if (bins_mode == BINS_PAPER && !user_bins) {
-    const double bin = MAX(paper_cell, cutoff + neighbor->skin);
+  std::string how;
+  if (neighbor->style == Neighbor::NSQ) {
+    how = "brute-force search (neighbor nsq), no bins";
+  } else if (bins_mode == BINS_PAPER && !user_bins) {
+    const double bin = cutoff * (1.0 + eps_eff);
     neighbor->binsizeflag = 1;
     neighbor->binsize_user = binsize_set = bin;
-    if (comm->me == 0)
-      utils::logmesg(lmp,
-                     "pair sphgrid: kernel {} ({}d), h_max {:.8g}, cut-off {:.8g}; neighbor bins of "
-                     "side {:.8g} (the paper's cell kappa h_max (1+eps) = {:.8g}, eps = {})\n",
-                     kern.name(), kern.dim, h_max, cutoff, bin, paper_cell, eps);
+    how = fmt::format("the paper's grid: bins of side kappa h_max (1 + eps) = {:.8g} with eps = {:.4g}{}, "
+                      "own and adjacent bins searched", bin, eps_eff,
+                      eps_eff > eps ? " (the neighbor skin over kappa h_max)" : "");
+  } else if (user_bins) {
+    how = fmt::format("neighbor bins of side {:.8g} set by neigh_modify binsize", neighbor->binsize_user);
   } else {
-    if (bins_mode == BINS_LAMMPS && binsize_set > 0.0 && !user_bins) neighbor->binsizeflag = 0;
-    if (!user_bins) binsize_set = 0.0;
-    if (comm->me == 0)
-      utils::logmesg(lmp, "pair sphgrid: kernel {} ({}d), h_max {:.8g}, cut-off {:.8g}; {}\n",
-                     kern.name(), kern.dim, h_max, cutoff,
-                     user_bins ? "neighbor bins set by neigh_modify binsize"
-                               : "LAMMPS's default neighbor bins");
+    if (binsize_set > 0.0) neighbor->binsizeflag = 0;
+    binsize_set = 0.0;
+    how = "LAMMPS's default bins (half the list cut-off)";
   }
+  if (comm->me == 0)
+    utils::logmesg(lmp, "pair sphgrid: kernel {} ({}d), h_max {:.8g}, cut-off {:.8g}; {}\n",
+                   kern.name(), kern.dim, h_max, cutoff, how);
 }
 
 /* ---------------------------------------------------------------------- */

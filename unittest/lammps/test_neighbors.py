@@ -63,5 +63,7 @@ def test_pairs_equal_brute_force(dim, kernel, search, tmp_path):
     assert bad.size == 0, f"{bad.size} particles with missing or extra pairs, e.g. id {d['id'][bad[:5]]}"
     # the same pairs summed in another order: round-off only, ~1e-16 per term
     np.testing.assert_allclose(d["c_s[2]"], wsum, rtol=1e-12)
-    if search == "paper":
-        assert "the paper's cell kappa h_max (1+eps)" in r.out
+    expected_log = {"paper": "the paper's grid: bins of side kappa h_max (1 + eps)",
+                    "lammps-bins": "LAMMPS's default bins", "deck-binsize": "set by neigh_modify binsize",
+                    "nsq": "brute-force search (neighbor nsq)"}[search]
+    assert expected_log in r.out

@@ -96,3 +96,16 @@ run 0
     np.testing.assert_array_equal(a["d_h"], b["d_h"])
     # write_data prints %.16g or better: the density is exact to the last digit or two
     np.testing.assert_allclose(a["d_rho"], b["d_rho"], rtol=1e-15)
+
+
+def test_state_survives_unfix_and_redefinition(lmp):
+    commands(lmp, lattice_deck(n=6, load=False))
+    lmp.command("set atom 3 d_h 0.0015")
+    lmp.command("run 0")
+    lmp.command("fix sph all sphgrid adaptive yes")   # same ID: replaces the fix
+    lmp.command("run 0")
+    assert gather(lmp, "d_h")[2] == 0.0015
+    lmp.command("unfix sph")
+    lmp.command("fix again all sphgrid")
+    lmp.command("run 0")
+    assert gather(lmp, "d_h")[2] == 0.0015 and gather(lmp, "d_h")[0] == 1.3 * 1.0e-3
