@@ -43,7 +43,7 @@ if [ -x "$prefix/bin/lmp" ] && [ -f "$prefix/.sphgrid-complete" ]; then
 fi
 
 build=$cache/build-lammps-$key
-echo "build-lammps: building LAMMPS $version into $prefix (about 5 minutes on 2 cores)"
+echo "build-lammps: building LAMMPS $version into $prefix (about 10 minutes on 2 cores)"
 rm -rf "$prefix"
 cmake -S "$src/cmake" -B "$build" -G Ninja "${options[@]}" \
   -DCMAKE_INSTALL_PREFIX="$prefix" -DCMAKE_INSTALL_RPATH="$prefix/lib" > "$build.configure.log" 2>&1 || {

@@ -4,4 +4,6 @@
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
-exec "$top/.venv/bin/sphgrid-validate" --np 2 --N "${SPHGRID_DEMO_N:-20}" --tend "${SPHGRID_DEMO_TEND:-1.0}" "$@"
+# the short form of the resolution study: N = 10, 20, 40 with Wendland C2, and LAMMPS's own
+# SPH and RHEO packages on the same flow; to steady state (t nu/L^2 = 1)
+exec "$top/.venv/bin/sphgrid-study" --quick --np 2 "$@"

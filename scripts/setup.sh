@@ -39,7 +39,7 @@ prefix=$(cat "$cache/current-lammps")
 
 # 3. Python environment
 venv=$top/.venv
-stamp=$venv/.sphgrid-$(cat python/requirements.txt "$prefix/sphgrid-lammps.env" | sha256sum | cut -c1-12)
+stamp=$venv/.sphgrid-$(cat python/requirements.txt python/pyproject.toml "$prefix/sphgrid-lammps.env" | sha256sum | cut -c1-12)
 if [ ! -f "$stamp" ]; then
   say "creating the Python environment in .venv"
   rm -rf "$venv"

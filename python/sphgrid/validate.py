@@ -1,14 +1,20 @@
-"""Validation of the Poiseuille example against the analytic solution.
+"""Validation of the channel-flow examples against their analytic solutions.
 
-Runs ``examples/poiseuille/in.poiseuille`` with ``lmp`` (under ``mpirun``
-when more than one rank is asked for), reads the velocity profiles that its
-``fix ave/chunk`` wrote, and compares them with the transient series of
-Morris, Fox & Zhu (1997) at t nu / L^2 = 0.01, 0.02, 0.05, 0.1, 0.2 and at the
-end of the run (steady state when the run is long enough). Errors are
-relative to the steady peak velocity u_max = F L^2 / (8 nu):
+Runs an example deck with ``lmp`` (under ``mpirun`` when more than one rank
+is asked for), reads the velocity profiles that its ``fix ave/chunk`` wrote,
+and compares them with the analytic flow (python/sphgrid/analytic.py) at
+t nu / L^2 = 0.01, 0.02, 0.05, 0.1, 0.2 and at the end of the run (steady
+state when the run is long enough). Errors are relative to the flow's
+velocity scale (the steady peak F L^2 / (8 nu) for Poiseuille, the plate
+speed V0 for Couette), over the N bins across the channel:
 
-    L2   = sqrt(mean_bins (u_sph - u_exact)^2) / u_max
-    Linf = max_bins |u_sph - u_exact| / u_max
+    L2   = sqrt(mean_bins (u_sph - u_exact)^2) / u_scale
+    Linf = max_bins |u_sph - u_exact| / u_scale
+
+The flows: ``poiseuille`` (2D), ``poiseuille3d``, ``couette`` (2D). The codes:
+``sphgrid`` (this package), and, for 2D Poiseuille, LAMMPS's own ``sph`` and
+``rheo`` packages on the same flow (examples/poiseuille/in.poiseuille.sph and
+in.poiseuille.rheo).
 
 Command line: ``sphgrid-validate --np 2 --N 20`` (``--help`` for the rest).
 """
@@ -27,7 +33,27 @@ import numpy as np
 from . import analytic
 
 SAMPLE_TIMES = (0.01, 0.02, 0.05, 0.1, 0.2)
-DEFAULTS = {"L": 1.0e-3, "nu": 1.0e-6, "F": 1.0e-4}
+PHYSICS = {"L": 1.0e-3, "nu": 1.0e-6, "F": 1.0e-4, "V0": 1.25e-5}
+
+
+def _poiseuille(y, t):
+    return analytic.poiseuille(y, t, PHYSICS["L"], PHYSICS["nu"], PHYSICS["F"])
+
+
+def _couette(y, t):
+    return analytic.couette(y, t, PHYSICS["L"], PHYSICS["nu"], PHYSICS["V0"])
+
+
+FLOWS = {
+    "poiseuille": {"decks": {"sphgrid": "poiseuille/in.poiseuille", "sph": "poiseuille/in.poiseuille.sph",
+                             "rheo": "poiseuille/in.poiseuille.rheo"},
+                   "exact": _poiseuille, "dim": 2,
+                   "scale": lambda: analytic.poiseuille_umax(PHYSICS["L"], PHYSICS["nu"], PHYSICS["F"])},
+    "poiseuille3d": {"decks": {"sphgrid": "poiseuille3d/in.poiseuille3d"}, "exact": _poiseuille, "dim": 3,
+                     "scale": lambda: analytic.poiseuille_umax(PHYSICS["L"], PHYSICS["nu"], PHYSICS["F"])},
+    "couette": {"decks": {"sphgrid": "couette/in.couette"}, "exact": _couette, "dim": 2,
+                "scale": lambda: PHYSICS["V0"]},
+}
 
 
 def repo_root():
@@ -43,7 +69,7 @@ def read_env():
             if "=" in line:
                 k, v = line.split("=", 1)
                 env[k] = v
-    for k in ("SPHGRID_LMP", "SPHGRID_PLUGIN"):
+    for k in ("SPHGRID_LMP", "SPHGRID_PLUGIN", "SPHGRID_MPIEXEC"):
         if os.environ.get(k):
             env[k] = os.environ[k]
     return env
@@ -63,103 +89,112 @@ def read_ave_chunk(path):
 
 
 def parse_log(text):
-    """Loop time, ranks, steps and the time step of the last run in a LAMMPS log."""
-    m = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps", text)
+    """Loop time, ranks, steps, atoms and the time step of the last run in a LAMMPS log."""
+    m = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", text)
     if not m:
-        raise RuntimeError("no 'Loop time' in the LAMMPS output: the run did not finish")
-    loop, procs, steps = m[-1]
+        raise RuntimeError("no 'Loop time' in the LAMMPS log: the run did not finish")
+    loop, procs, steps, atoms = m[-1]
     dt = re.findall(r"^\s*timestep\s+([0-9.eE+-]+)", text, flags=re.M)
-    return {"loop_time": float(loop), "ranks": int(procs), "steps": int(steps),
+    return {"loop_time": float(loop), "ranks": int(procs), "steps": int(steps), "atoms": int(atoms),
             "timestep": float(dt[-1]) if dt else None}
 
 
-def run_poiseuille(outdir, N=20, kernel="wendland/c2", hdx=1.5, tend=1.0, np_=2, extra_vars=None,
-                   timeout=None):
-    """Run the example deck; returns the parsed log and the profile file."""
+def run_case(outdir, flow="poiseuille", code="sphgrid", N=20, kernel="wendland/c2", hdx=None, tend=1.0,
+             np_=2, extra_vars=None, timeout=None):
+    """Run one example deck; returns the run's facts (times, steps, ranks) and its profile file."""
     env = read_env()
     lmp, plugin = env.get("SPHGRID_LMP"), env.get("SPHGRID_PLUGIN")
-    if not lmp or not plugin:
+    if not lmp or (code == "sphgrid" and not plugin):
         raise RuntimeError("no lmp/plugin found: run scripts/setup.sh (or make) first, "
                            "or set SPHGRID_LMP and SPHGRID_PLUGIN")
+    deck = repo_root() / "examples" / FLOWS[flow]["decks"][code]
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    deck = repo_root() / "examples" / "poiseuille" / "in.poiseuille"
-    prefix = f"poiseuille_N{N}_{kernel.replace('/', '')}"
-    variables = {"plugin": plugin, "N": N, "kernel": kernel, "hdx": hdx, "tend": tend, "prefix": prefix}
+    tag = kernel.replace("/", "") if code == "sphgrid" else code
+    prefix = f"{flow}_{tag}_N{N}"
+    variables = {"N": N, "tend": tend, "prefix": prefix}
+    if code == "sphgrid":
+        variables.update({"plugin": plugin, "kernel": kernel})
+    if hdx is not None:
+        variables["hdx"] = hdx
     variables.update(extra_vars or {})
-    cmd = [lmp, "-in", str(deck), "-log", f"{prefix}.log", "-nocite"]
+    cmd = [lmp, "-in", str(deck), "-log", f"{prefix}.log", "-screen", "none", "-nocite"]
     for k, v in variables.items():
         cmd += ["-var", k, str(v)]
     if np_ > 1:
-        cmd = ["mpirun", "-np", str(np_), "--allow-run-as-root", "--oversubscribe"] + cmd
+        cmd = [env.get("SPHGRID_MPIEXEC", "mpirun"), "-np", str(np_), "--allow-run-as-root",
+               "--oversubscribe"] + cmd
     t0 = time.time()
     p = subprocess.run(cmd, cwd=outdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                       timeout=timeout)
+                       timeout=timeout, env=dict(os.environ, OMP_NUM_THREADS="1"))
     wall = time.time() - t0
+    log = outdir / f"{prefix}.log"
     if p.returncode != 0:
-        raise RuntimeError(f"lmp failed ({p.returncode}):\n{p.stdout[-3000:]}")
-    info = parse_log((outdir / f"{prefix}.log").read_text())
-    info.update({"wall_time": wall, "N": N, "kernel": kernel, "hdx": hdx, "tend": tend})
+        tail = log.read_text()[-3000:] if log.exists() else p.stdout[-3000:]
+        raise RuntimeError(f"lmp failed ({p.returncode}) for {prefix}:\n{tail}")
+    info = parse_log(log.read_text())
+    info.update({"wall_time": wall, "flow": flow, "code": code, "N": N,
+                 "kernel": kernel if code == "sphgrid" else code, "hdx": hdx, "tend": tend,
+                 "prefix": prefix})
     return info, outdir / f"{prefix}.profile"
 
 
-def profile_errors(profile, timestep, L, nu, F, times=SAMPLE_TIMES):
+def profile_errors(profile, timestep, flow="poiseuille", times=SAMPLE_TIMES):
     """L2 and Linf errors of the profiles at the sampled times (t nu/L^2) and at the last block."""
     blocks = read_ave_chunk(profile)
-    tvisc = analytic.viscous_time(L, nu)
-    umax = analytic.poiseuille_umax(L, nu, F)
+    tvisc = analytic.viscous_time(PHYSICS["L"], PHYSICS["nu"])
+    scale = FLOWS[flow]["scale"]()
     btimes = np.array([b[0] * timestep / tvisc for b in blocks])
     out = []
-    wanted = list(times) + ["end"]
-    for t in wanted:
+    for t in list(times) + ["end"]:
         k = len(blocks) - 1 if t == "end" else int(np.argmin(np.abs(btimes - t)))
-        if t != "end" and abs(btimes[k] - t) > 1e-6 * max(t, 1e-12):
+        if t != "end" and abs(btimes[k] - t) > 1e-6 * t:
             continue   # the run did not reach this time
         _, y, vals = blocks[k]
         u = vals[:, 0]
-        ue = analytic.poiseuille(y, btimes[k] * tvisc, L, nu, F)
-        out.append({"t": float(btimes[k]), "label": str(t), "L2": float(np.sqrt(np.mean((u - ue) ** 2)) / umax),
-                    "Linf": float(np.abs(u - ue).max() / umax), "y": y.tolist(), "u": u.tolist(),
-                    "u_exact": ue.tolist()})
+        ue = FLOWS[flow]["exact"](y, btimes[k] * tvisc)
+        out.append({"t": float(btimes[k]), "label": str(t),
+                    "L2": float(np.sqrt(np.mean((u - ue) ** 2)) / scale),
+                    "Linf": float(np.abs(u - ue).max() / scale),
+                    "y": y.tolist(), "u": u.tolist(), "u_exact": ue.tolist()})
     return out
 
 
-def plot_profiles(errors, L, nu, F, path, title):
+def plot_profiles(errors, flow, path, title):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    umax = analytic.poiseuille_umax(L, nu, F)
+    L, tvisc, scale = PHYSICS["L"], analytic.viscous_time(PHYSICS["L"], PHYSICS["nu"]), FLOWS[flow]["scale"]()
     fig, ax = plt.subplots(figsize=(6, 4.5))
     yy = np.linspace(0.0, L, 201)
     for e in errors:
-        line, = ax.plot(yy / L, analytic.poiseuille(yy, e["t"] * L * L / nu, L, nu, F) / umax, lw=1)
-        ax.plot(np.array(e["y"]) / L, np.array(e["u"]) / umax, "o", ms=3, color=line.get_color(),
+        line, = ax.plot(yy / L, FLOWS[flow]["exact"](yy, e["t"] * tvisc) / scale, lw=1)
+        ax.plot(np.array(e["y"]) / L, np.array(e["u"]) / scale, "o", ms=3, color=line.get_color(),
                 label=f"t nu/L^2 = {e['t']:.3g}")
     ax.set_xlabel("y / L")
-    ax.set_ylabel("u / u_max")
-    ax.set_title(title)
+    ax.set_ylabel("u / u_scale")
+    ax.set_title(title + " (lines: analytic, dots: SPH)")
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
-def write_report(outdir, info, errors, L, nu, F):
+def write_report(outdir, info, errors):
     outdir = Path(outdir)
-    name = f"poiseuille_N{info['N']}_{info['kernel'].replace('/', '')}"
+    name = info["prefix"]
     (outdir / f"{name}.json").write_text(json.dumps({"run": info, "errors": errors}, indent=1))
-    lines = [f"# Poiseuille validation: {info['kernel']}, {info['N']} particles across, h/dx = {info['hdx']}",
+    lines = [f"# {info['flow']} validation: {info['kernel']}, {info['N']} particles across",
              "",
              f"LAMMPS loop time {info['loop_time']:.3f} s on {info['ranks']} ranks for {info['steps']} steps "
-             f"(wall clock {info['wall_time']:.2f} s).",
-             "Errors relative to the steady peak velocity u_max = F L^2 / (8 nu) "
-             "against the series of Morris, Fox & Zhu (1997).",
+             f"with {info['atoms']} particles (wall clock {info['wall_time']:.2f} s).",
+             "Relative errors against the analytic solution (python/sphgrid/analytic.py).",
              "",
              "| t nu / L^2 | L2 | Linf |", "|---|---|---|"]
     for e in errors:
         lines.append(f"| {e['t']:.4g}{' (end)' if e['label'] == 'end' else ''} | {e['L2']:.3e} | {e['Linf']:.3e} |")
     plot = outdir / f"{name}.png"
-    plot_profiles(errors, L, nu, F, plot, f"{info['kernel']}, N = {info['N']}")
+    plot_profiles(errors, info["flow"], plot, f"{info['flow']}, {info['kernel']}, N = {info['N']}")
     lines += ["", f"![profiles]({plot.name})", ""]
     md = outdir / f"{name}.md"
     md.write_text("\n".join(lines))
@@ -168,21 +203,22 @@ def write_report(outdir, info, errors, L, nu, F):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--flow", default="poiseuille", choices=sorted(FLOWS))
+    ap.add_argument("--code", default="sphgrid", choices=["sphgrid", "sph", "rheo"])
     ap.add_argument("--N", type=int, default=20, help="particles across the channel")
     ap.add_argument("--kernel", default="wendland/c2")
-    ap.add_argument("--hdx", type=float, default=1.5)
+    ap.add_argument("--hdx", type=float, default=None, help="h / dx (default: the deck's)")
     ap.add_argument("--tend", type=float, default=1.0, help="run time in units of L^2/nu")
     ap.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks")
     ap.add_argument("--out", default=str(repo_root() / "examples" / "poiseuille" / "output"))
     a = ap.parse_args(argv)
-    print(f"sphgrid-validate: running {a.kernel}, N = {a.N}, to t nu/L^2 = {a.tend} on {a.np_} ranks ...",
-          flush=True)
-    info, profile = run_poiseuille(a.out, N=a.N, kernel=a.kernel, hdx=a.hdx, tend=a.tend, np_=a.np_)
-    errors = profile_errors(profile, info["timestep"], **DEFAULTS)
-    md = write_report(a.out, info, errors, **DEFAULTS)
+    print(f"sphgrid-validate: {a.flow} with {a.code} ({a.kernel}), N = {a.N}, to t nu/L^2 = {a.tend} "
+          f"on {a.np_} ranks ...", flush=True)
+    info, profile = run_case(a.out, a.flow, a.code, a.N, a.kernel, a.hdx, a.tend, a.np_)
+    errors = profile_errors(profile, info["timestep"], a.flow)
+    md = write_report(a.out, info, errors)
     print(Path(md).read_text().split("![")[0])
     print(f"sphgrid-validate: report {md}")
-    print(f"sphgrid-validate: outputs (log, profile, JSON, PNG) in {a.out}")
     return 0
 
 
