@@ -55,7 +55,7 @@ def series_label(run):
 REFERENCE_VARS = {"sph": {}, "rheo": {"disorder": 0.0}}
 
 
-def run_study(out, flow, codes, kernels, Ns, tend, np_, timeout=None, log=print, Ns_ref=None):
+def run_study(out, flow, codes, kernels, Ns, tend, np_, timeout=None, log=print, Ns_ref=None, hdx=None):
     Ns_ref = Ns if Ns_ref is None else Ns_ref
     cases = [(c, k, N) for c in codes for k in (kernels if c == "sphgrid" else [c])
              for N in (Ns if c == "sphgrid" else Ns_ref)]
@@ -64,19 +64,22 @@ def run_study(out, flow, codes, kernels, Ns, tend, np_, timeout=None, log=print,
     expo = 4 if validate.FLOWS[flow]["dim"] == 2 else 5   # particles N^d x steps N^2 (viscous limit)
 
     def estimate(code, kernel, N):
+        # loop time scales like N^expo; start-up (MPI, LAMMPS, set-up) is a constant
         known = times.get((code, kernel)) or [w for v in times.values() for w in v]
         if not known:
             return None
-        n0, w0 = known[-1]
-        return w0 * (N / n0) ** expo
+        n0, loop0, overhead = known[-1]
+        return overhead + loop0 * (N / n0) ** expo
 
     for i, (code, kernel, N) in enumerate(cases):
         try:
-            info, profile = validate.run_case(out, flow, code, N, kernel, None, tend, np_, timeout=timeout,
+            info, profile = validate.run_case(out, flow, code, N, kernel, hdx if code == "sphgrid" else None,
+                                              tend, np_, timeout=timeout,
                                               extra_vars=REFERENCE_VARS.get(code))
             errors = validate.profile_errors(profile, info["timestep"], flow)
             runs.append({**info, "errors": errors, "headline_L2": headline(errors)})
-            times.setdefault((code, kernel), []).append((N, info["wall_time"]))
+            times.setdefault((code, kernel), []).append(
+                (N, info["loop_time"], max(info["wall_time"] - info["loop_time"], 0.0)))
             status = f"max L2 {headline(errors):.3e}, loop {info['loop_time']:.2f} s"
         except Exception as exc:   # a failed run is reported, the study goes on
             runs.append({"flow": flow, "code": code, "kernel": kernel if code == "sphgrid" else code, "N": N,
@@ -200,6 +203,7 @@ def main(argv=None):
     ap.add_argument("--flow", default="poiseuille", choices=sorted(validate.FLOWS))
     ap.add_argument("--N", type=int, nargs="+", default=None, help="resolutions (default 10 20 40 80)")
     ap.add_argument("--kernels", nargs="+", default=None, choices=KERNELS)
+    ap.add_argument("--hdx", type=float, default=None, help="h / dx of this package's runs (default: the deck's)")
     ap.add_argument("--codes", nargs="+", default=None, choices=["sphgrid", "sph", "rheo"])
     ap.add_argument("--tend", type=float, default=1.0)
     ap.add_argument("--np", type=int, default=2)
@@ -221,7 +225,7 @@ def main(argv=None):
     print(f"sphgrid-study: {a.flow}, codes {', '.join(codes)}, kernels {', '.join(kernels)}, N {Ns}, "
           f"to t nu/L^2 = {a.tend} on {a.np} ranks: {ncases} runs", flush=True)
     runs = run_study(out, a.flow, codes, kernels, Ns, a.tend, a.np, a.timeout,
-                     log=lambda s: print(s, flush=True), Ns_ref=Ns_ref)
+                     log=lambda s: print(s, flush=True), Ns_ref=Ns_ref, hdx=a.hdx)
     Ns_fit = [n for n in Ns if n >= 20] or Ns
     series, summary = summarise(runs, Ns_fit)
     (out / "study.json").write_text(json.dumps({"flow": a.flow, "tend": a.tend, "ranks": a.np, "runs": runs,
