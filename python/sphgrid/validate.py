@@ -139,6 +139,66 @@ def run_case(outdir, flow="poiseuille", code="sphgrid", N=20, kernel="wendland/c
     return info, outdir / f"{prefix}.profile"
 
 
+def run_in_process(outdir, flow="poiseuille", N=20, kernel="wendland/c2", hdx=None, tend=1.0,
+                   extra_vars=None, finalize=False):
+    """Run this package's deck through LAMMPS's Python module in this process
+    (serially, or on every rank when this script runs under mpirun), and
+    gather the particles' y and x velocity by atom ID at the end.
+
+    Returns (facts, profile file, dict with "id", "y", "vx", "fluid" arrays);
+    the gathered arrays are on every rank (lammps.gather is collective).
+    With finalize, MPI is finalized too (the last LAMMPS of a process under mpirun)."""
+    from lammps import lammps
+    env = read_env()
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    deck = repo_root() / "examples" / FLOWS[flow]["decks"]["sphgrid"]
+    prefix = f"{flow}_{kernel.replace('/', '')}_N{N}_inproc"
+    variables = {"N": N, "tend": tend, "prefix": prefix, "plugin": env["SPHGRID_PLUGIN"], "kernel": kernel}
+    if hdx is not None:
+        variables["hdx"] = hdx
+    variables.update(extra_vars or {})
+    args = ["-log", str(outdir / f"{prefix}.log"), "-screen", "none", "-nocite"]
+    for k, v in variables.items():
+        args += ["-var", k, str(v)]
+    cwd = os.getcwd()
+    os.chdir(outdir)    # the deck writes its profile next to the log
+    t0 = time.time()
+    try:
+        lmp = lammps(cmdargs=args)
+        lmp.file(str(deck))
+        wall = time.time() - t0
+        ids = np.array(lmp.gather("id", 0, 1), dtype=np.int64)
+        x = np.array(lmp.gather("x", 1, 3)).reshape(-1, 3)
+        v = np.array(lmp.gather("v", 1, 3)).reshape(-1, 3)
+        types = np.array(lmp.gather("type", 0, 1))
+        lmp.finalize() if finalize else lmp.close()
+    finally:
+        os.chdir(cwd)
+    order = np.argsort(ids)
+    particles = {"id": ids[order], "y": x[order, 1], "vx": v[order, 0], "fluid": types[order] == 1}
+    info = parse_log((outdir / f"{prefix}.log").read_text())
+    info.update({"wall_time": wall, "flow": flow, "code": "sphgrid", "N": N, "kernel": kernel, "hdx": hdx,
+                 "tend": tend, "prefix": prefix})
+    return info, outdir / f"{prefix}.profile", particles
+
+
+def particle_errors(particles, t, flow="poiseuille"):
+    """Errors of the fluid particles' own velocities (gathered by atom ID) at time t (t nu/L^2),
+    binned across the channel into as many bins as there are particle layers."""
+    fl = particles["fluid"]
+    y, vx = particles["y"][fl], particles["vx"][fl]
+    L = PHYSICS["L"]
+    nbins = len(np.unique(np.round(y / L * 1e6)))
+    edges = np.linspace(0.0, L, nbins + 1)
+    k = np.clip(np.digitize(y, edges) - 1, 0, nbins - 1)
+    ub = np.bincount(k, weights=vx, minlength=nbins) / np.maximum(np.bincount(k, minlength=nbins), 1)
+    yb = 0.5 * (edges[1:] + edges[:-1])    # bin centres, as fix ave/chunk reports them
+    ue = FLOWS[flow]["exact"](yb, t * analytic.viscous_time(L, PHYSICS["nu"]))
+    scale = FLOWS[flow]["scale"]()
+    return {"L2": float(np.sqrt(np.mean((ub - ue) ** 2)) / scale), "Linf": float(np.abs(ub - ue).max() / scale)}
+
+
 def profile_errors(profile, timestep, flow="poiseuille", times=SAMPLE_TIMES):
     """L2 and Linf errors of the profiles at the sampled times (t nu/L^2) and at the last block."""
     blocks = read_ave_chunk(profile)
@@ -211,7 +271,23 @@ def main(argv=None):
     ap.add_argument("--tend", type=float, default=1.0, help="run time in units of L^2/nu")
     ap.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks")
     ap.add_argument("--out", default=str(repo_root() / "examples" / "poiseuille" / "output"))
+    ap.add_argument("--engine", default="lmp", choices=["lmp", "python"],
+                    help="lmp: run the lmp executable (under mpirun for --np > 1); python: run the deck "
+                         "in this process through LAMMPS's Python module (start this script under "
+                         "mpirun for several ranks) and also check the particles gathered by atom ID")
     a = ap.parse_args(argv)
+    if a.engine == "python":
+        info, profile, particles = run_in_process(a.out, a.flow, a.N, a.kernel, a.hdx, a.tend, finalize=True)
+        errors = profile_errors(profile, info["timestep"], a.flow)
+        pe = particle_errors(particles, info["steps"] * info["timestep"] * PHYSICS["nu"] / PHYSICS["L"] ** 2,
+                             a.flow)
+        info["particles_gathered_by_id"] = {"count": int(len(particles["id"])), **pe}
+        if _rank0():
+            md = write_report(a.out, info, errors)
+            print(Path(md).read_text().split("![")[0])
+            print(f"particles gathered by atom ID at the end: L2 {pe['L2']:.3e}, Linf {pe['Linf']:.3e}")
+            print(f"sphgrid-validate: report {md}")
+        return 0
     print(f"sphgrid-validate: {a.flow} with {a.code} ({a.kernel}), N = {a.N}, to t nu/L^2 = {a.tend} "
           f"on {a.np_} ranks ...", flush=True)
     info, profile = run_case(a.out, a.flow, a.code, a.N, a.kernel, a.hdx, a.tend, a.np_)
@@ -220,6 +296,13 @@ def main(argv=None):
     print(Path(md).read_text().split("![")[0])
     print(f"sphgrid-validate: report {md}")
     return 0
+
+
+def _rank0():
+    for k in ("OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"):
+        if k in os.environ:
+            return os.environ[k] == "0"
+    return True
 
 
 if __name__ == "__main__":
