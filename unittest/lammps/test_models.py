@@ -1,0 +1,180 @@
+"""The sub-models against exact results: per-atom mass, the equations of
+state per type, free-slip Adami walls (plug flow), frozen walls."""
+
+import numpy as np
+import pytest
+
+from conftest import KERNELS, PLUGIN, gather, kernel_w, lattice_deck, run_lmp
+
+
+def commands(inst, text):
+    for line in text.strip().splitlines():
+        if line.strip():
+            inst.command(line)
+
+
+def test_per_atom_mass_is_used(lmp):
+    # atom_style sphere has per-atom mass (rmass): summation density
+    # rho_i = sum_j m_j W_ij must use each particle's own mass
+    deck = lattice_deck(n=10, extra_pair="density summation", load=False).replace(
+        "atom_style atomic", "atom_style sphere").replace("mass 1 0.001", "set group all mass 0.001")
+    commands(lmp, deck)
+    lmp.command("set atom 1*50 mass 0.002")
+    lmp.command("run 0")
+    rho = gather(lmp, "d_rho")
+    x = gather(lmp, "x", 3)[:, :2]
+    m = np.where(np.arange(1, 101) <= 50, 0.002, 0.001)
+    d = x[:, None, :] - x[None, :, :]
+    d -= 0.01 * np.round(d / 0.01)                     # periodic box of side 10 dx
+    r = np.sqrt((d**2).sum(axis=2))
+    expect = (m[None, :] * kernel_w("wendland/c2", 2, r, 1.3e-3)).sum(axis=1)
+    np.testing.assert_allclose(rho, expect, rtol=1e-12)
+
+
+@pytest.mark.parametrize("eos,rho0,c0,extra,p_of", [
+    ("tait", 1000.0, 10.0, "7.0 pb 30.0", lambda r: 10.0**2 * 1000.0 / 7.0 * ((r / 1000.0) ** 7 - 1) + 30.0),
+    ("linear", 900.0, 5.0, "pb -2.0", lambda r: 25.0 * (r - 900.0) - 2.0),
+])
+def test_equation_of_state_per_type(lmp, eos, rho0, c0, extra, p_of):
+    # two types with different materials: each particle's pressure follows its own type's law
+    deck = lattice_deck(n=6, load=False).replace("create_box 1 box", "create_box 2 box")
+    deck = deck.replace("mass 1 0.001", "mass * 0.001")
+    deck = deck.replace("pair_coeff * * tait 1000.0 10.0 7.0 pb 50.0 mu 1.0e-3",
+                        f"pair_coeff 1 1 {eos} {rho0} {c0} {extra}\npair_coeff 2 2 linear 1000.0 1.0")
+    commands(lmp, deck)
+    lmp.command("set atom 1*18 type 2")
+    lmp.command("set atom 19*27 d_rho 1010.0")
+    lmp.command("run 0")
+    rho, p, t = gather(lmp, "d_rho"), gather(lmp, "d_p"), gather(lmp, "type")
+    one = t == 1
+    np.testing.assert_allclose(p[one], p_of(rho[one]), rtol=1e-13)
+    np.testing.assert_allclose(p[~one], 1.0 * (rho[~one] - 1000.0), rtol=1e-13, atol=1e-12)
+    assert np.ptp(rho[one]) > 0
+
+
+FREESLIP = f"""
+units si
+dimension 2
+atom_style atomic
+atom_modify map array
+boundary p f p
+lattice sq 1.0e-4 origin 0.5 0.5 0
+region box block 0 8 -6 16 -0.5 0.5
+create_box 2 box
+region fl block INF INF 0 10 INF INF
+create_atoms 1 region fl
+region wl block INF INF -6 0 INF INF
+create_atoms 2 region wl
+region wh block INF INF 10 16 INF INF
+create_atoms 2 region wh
+group fluid type 1
+group walls type 2
+mass * 1.0e-5
+plugin load {PLUGIN}
+pair_style sphgrid wendland/c2 wall walls adami freeslip
+pair_coeff * * tait 1000.0 0.0316 7.0 mu 1.0e-3
+neighbor 2.0e-5 bin
+fix sph fluid sphgrid h 2.0e-4
+fix drive fluid gravity 1.0e-4 vector 1 0 0
+fix 2d all enforce2d
+timestep 1.0e-3
+dump d all custom 500 fs.dump id type y vx vy d_rho
+dump_modify d format float %.17g
+run 500
+"""
+
+
+def test_freeslip_walls_give_plug_flow(tmp_path):
+    # Free-slip walls exert no shear: under a uniform body force F the whole
+    # fluid accelerates as a plug, u = F t (the viscous term sees no velocity
+    # difference). What remains is not shear: by the continuity equation,
+    # drho_i/dt = sum_j m_j v_ij . grad W_ij = d/dt sum_walls m W_ij, so as the
+    # fluid lattice slides over the wall lattice a fluid particle's density
+    # changes by exactly the change of its wall kernel sum. Bound: the largest
+    # such change over any shift s in [0, dx], computed here from the lattices
+    # (x1.5 for the small transverse motion it drives); its pressure drives
+    # acoustic transverse velocities below c0 times that bound.
+    run_lmp(FREESLIP, tmp_path).ok()
+    lines = (tmp_path / "fs.dump").read_text().splitlines()
+    start = max(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
+    d = np.array([[float(v) for v in l.split()] for l in lines[start + 1:]])
+    fluid = d[:, 1] == 1
+    t = 500 * 1.0e-3
+    np.testing.assert_allclose(d[fluid, 3], 1.0e-4 * t, rtol=1e-5)
+    dx, h, V = 1.0e-4, 2.0e-4, 1.0e-8
+    wx, wy = np.meshgrid((np.arange(-8, 16) + 0.5) * dx, np.concatenate(
+        [(np.arange(-6, 0) + 0.5) * dx, (np.arange(10, 16) + 0.5) * dx]))
+    bound = 0.0
+    for k in range(10):
+        y0 = (k + 0.5) * dx
+        sums = [V * kernel_w("wendland/c2", 2, np.hypot(wx - (0.5 * dx + s_), wy - y0), h).sum()
+                for s_ in np.linspace(0.0, dx, 41)]
+        bound = max(bound, np.ptp(sums))
+    assert bound > 0.0
+    assert np.abs(d[fluid, 5] / 1000.0 - 1.0).max() <= 1.5 * bound
+    assert np.abs(d[fluid, 4]).max() <= 0.0316 * 1.5 * bound
+    assert np.abs(d[~fluid, 3]).max() == 0.0   # walls stay at rest
+
+
+def test_noslip_walls_shear_the_same_channel(tmp_path):
+    # the same channel with no-slip walls: the wall layer is slowed down
+    # (the difference to the free-slip test is the wall condition alone)
+    run_lmp(FREESLIP.replace("freeslip", "noslip"), tmp_path).ok()
+    lines = (tmp_path / "fs.dump").read_text().splitlines()
+    start = max(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
+    d = np.array([[float(v) for v in l.split()] for l in lines[start + 1:]])
+    fluid = d[:, 1] == 1
+    y, u = d[fluid, 2], d[fluid, 3]
+    assert u[y < 1e-4].mean() < 0.5 * u[np.abs(y - 5e-4) < 1e-4].mean()
+
+
+FROZEN = """
+variable N index 10
+units si
+dimension 2
+atom_style atomic
+atom_modify map array
+boundary p f p
+lattice sq 1.0e-4 origin 0.5 0.5 0
+region box block 0 8 -5 15 -0.5 0.5
+create_box 2 box
+region fl block INF INF 0 10 INF INF
+create_atoms 1 region fl
+region wall1 block INF INF -5 0 INF INF
+create_atoms 2 region wall1
+region wall2 block INF INF 10 15 INF INF
+create_atoms 2 region wall2
+group fluid type 1
+mass * 1.0e-5
+plugin load PLUGIN
+pair_style sphgrid wendland/c2
+pair_coeff * * tait 1000.0 0.0316 7.0 mu 1.0e-3
+neighbor 2.0e-5 bin
+fix sph fluid sphgrid h 1.5e-4
+fix drive fluid gravity 1.0e-4 vector 1 0 0
+fix 2d all enforce2d
+timestep 1.0e-3
+dump d all custom 1400 fz.dump id type x y vx d_rho
+dump_modify d format float %.17g
+run 1400
+"""
+
+
+def test_frozen_walls(tmp_path):
+    # Plain frozen wall particles (outside the fix group, no wall keyword):
+    # they do not move, keep rho0, and the steady flow is the parabola of a
+    # channel whose no-slip planes lie a fraction of dx inside the walls
+    # (a known first-order wall error of frozen particles): fitted offset in (0, dx).
+    run_lmp(FROZEN.replace("PLUGIN", PLUGIN), tmp_path).ok()
+    lines = (tmp_path / "fz.dump").read_text().splitlines()
+    start = max(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
+    d = np.array([[float(v) for v in l.split()] for l in lines[start + 1:]])
+    wall, fluid = d[:, 1] == 2, d[:, 1] == 1
+    assert np.abs(d[wall, 4]).max() == 0.0 and (d[wall, 5] == 1000.0).all()
+    y, u = d[fluid, 3], d[fluid, 4]
+    # t = 1.4 L^2/nu: steady (transient below 1e-5 u_max). u = F/(2 nu) (y + a)(L + a - y) for offset a
+    F, nu, L, dx = 1.0e-4, 1.0e-6, 1.0e-3, 1.0e-4
+    best = min(np.linspace(0.0, 2 * dx, 401),
+               key=lambda a: ((F / (2 * nu) * (y + a) * (L + a - y) - u) ** 2).sum())
+    assert 0.0 < best < dx, best
+    assert y.min() > 0.0 and y.max() < L
