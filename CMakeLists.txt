@@ -42,7 +42,13 @@ set(SPHGRID_STYLE_SOURCES
 add_library(sphgrid_styles OBJECT ${SPHGRID_STYLE_SOURCES})
 target_include_directories(sphgrid_styles PRIVATE ${SPHGRID_DIR})
 target_link_libraries(sphgrid_styles PRIVATE lammps)
-target_compile_options(sphgrid_styles PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_compile_options(sphgrid_styles PRIVATE -Wall -Wextra -Wno-unused-parameter
+  # sqrt without errno, so that it inlines
+  -fno-math-errno)
+option(SPHGRID_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+if(SPHGRID_NATIVE)
+  target_compile_options(sphgrid_styles PRIVATE -march=native)
+endif()
 
 function(sphgrid_plugin target)
   add_library(${target} MODULE ${SPHGRID_DIR}/sphgrid_plugin.cpp $<TARGET_OBJECTS:sphgrid_styles>)

@@ -358,12 +358,13 @@ void FixSPHGrid::check_state()
   const double *r = rho(), *hh = h();
   const int nlocal = atom->nlocal;
   const double hmax = pair->hmax();
+  const bool uniform = pair->uniform_h();
 
   enum { NONFINITE, DENSITY, HGROWN, NCHECK };
   int local[NCHECK] = {0, 0, 0};
   tagint who[NCHECK] = {0, 0, 0};
   for (int i = 0; i < nlocal; i++) {
-    if (hh[i] > hmax || !(hh[i] > 0.0)) {
+    if (hh[i] > hmax || !(hh[i] > 0.0) || (uniform && hh[i] != hmax)) {
       local[HGROWN] = 1;
       who[HGROWN] = atom->tag[i];
     }
@@ -388,9 +389,10 @@ void FixSPHGrid::check_state()
   const auto &lim = limits();
   if (any[HGROWN])
     error->all(FLERR,
-               "fix sphgrid: at step {} the smoothing length of atom {} is above h_max {} that the "
-               "neighbor lists and ghost cut-off were sized for (or not > 0): pairs would be "
-               "missed; change d_h between runs, not during one",
+               "fix sphgrid: at step {} the smoothing length of atom {} changed during the run (it "
+               "is above h_max {} that the neighbor lists and ghost cut-off were sized for, not > 0, "
+               "or no longer the h all particles shared): pairs would be missed or wrong; change d_h "
+               "between runs, not during one",
                update->ntimestep, first[HGROWN], hmax);
   if (any[NONFINITE])
     error->all(FLERR,

@@ -48,6 +48,8 @@
 using namespace LAMMPS_NS;
 using namespace SPHGrid;
 
+static constexpr double BIG = 1.0e300;
+
 /* ---------------------------------------------------------------------- */
 
 PairSPHGrid::PairSPHGrid(LAMMPS *lmp) : Pair(lmp)
@@ -77,7 +79,9 @@ PairSPHGrid::PairSPHGrid(LAMMPS *lmp) : Pair(lmp)
   binsize_set = 0.0;
   fix = nullptr;
   nmax = 0;
-  pmass = prho2 = prhoinv = pmu = csound = nullptr;
+  pd = nullptr;
+  h_min = 0.0;
+
   wallsum = vwall = nullptr;
   stage = COMM_RHO;
 }
@@ -91,11 +95,7 @@ PairSPHGrid::~PairSPHGrid()
     memory->destroy(cutsq);
     delete[] mat;
   }
-  memory->destroy(pmass);
-  memory->destroy(prho2);
-  memory->destroy(prhoinv);
-  memory->destroy(pmu);
-  memory->destroy(csound);
+  memory->sfree(pd);
   memory->destroy(wallsum);
   memory->destroy(vwall);
   delete[] wallgroup_name;
@@ -345,9 +345,15 @@ void PairSPHGrid::init_style()
 
   // h_max over all ranks sizes the cut-off and the paper's cell
   double *h = fix->h();
-  double hlocal = 0.0;
-  for (int i = 0; i < atom->nlocal; i++) hlocal = MAX(hlocal, h[i]);
-  MPI_Allreduce(&hlocal, &h_max, 1, MPI_DOUBLE, MPI_MAX, world);
+  double hlocal[2] = {0.0, -BIG};    // max h, -min h
+  for (int i = 0; i < atom->nlocal; i++) {
+    hlocal[0] = MAX(hlocal[0], h[i]);
+    hlocal[1] = MAX(hlocal[1], -h[i]);
+  }
+  double hall[2];
+  MPI_Allreduce(hlocal, hall, 2, MPI_DOUBLE, MPI_MAX, world);
+  h_max = hall[0];
+  h_min = -hall[1];
   if (!(h_max > 0.0))
     error->all(FLERR, "pair sphgrid: no particle has a smoothing length > 0: create the particles "
                       "before the run and give them h (fix sphgrid h keyword or set ... d_h)");
@@ -397,16 +403,8 @@ void PairSPHGrid::grow(int n)
 {
   if (n <= nmax) return;
   nmax = atom->nmax > n ? atom->nmax : n;
-  memory->destroy(pmass);
-  memory->destroy(prho2);
-  memory->destroy(prhoinv);
-  memory->destroy(pmu);
-  memory->destroy(csound);
-  memory->create(pmass, nmax, "pair:pmass");
-  memory->create(prho2, nmax, "pair:prho2");
-  memory->create(prhoinv, nmax, "pair:prhoinv");
-  memory->create(pmu, nmax, "pair:pmu");
-  memory->create(csound, nmax, "pair:csound");
+  memory->sfree(pd);
+  pd = (Particle *) memory->smalloc((bigint) nmax * sizeof(Particle), "pair:pd");
   if (wall_mode != NO_WALL) {
     memory->destroy(wallsum);
     memory->destroy(vwall);
@@ -450,18 +448,32 @@ void PairSPHGrid::prepare_particles(int n)
   const int *type = atom->type;
   const double *rmass = atom->rmass;
   const double *mass = atom->mass;
-  double *rho = fix->rho();
+  double **x = atom->x, **v = atom->v;
+  const double *rho = fix->rho(), *h = fix->h();
   double *p = fix->pressure();
   const bool av = av_alpha > 0.0 || av_beta > 0.0;
+  const int *mask = atom->mask;
   for (int i = 0; i < n; i++) {
     const Material &m = mat[type[i]];
+    Particle &q = pd[i];
     const double r = rho[i];
     p[i] = m.pressure(r);
-    prhoinv[i] = 1.0 / r;
-    prho2[i] = p[i] * prhoinv[i] * prhoinv[i];
-    pmass[i] = rmass ? rmass[i] : mass[type[i]];
-    pmu[i] = m.mu;
-    if (av) csound[i] = m.sound_speed(r);
+    q.x[0] = x[i][0];
+    q.x[1] = x[i][1];
+    q.x[2] = x[i][2];
+    q.h = h[i];
+    q.v[0] = v[i][0];
+    q.v[1] = v[i][1];
+    q.v[2] = v[i][2];
+    q.m = rmass ? rmass[i] : mass[type[i]];
+    q.rhoinv = 1.0 / r;
+    q.prho2 = p[i] * q.rhoinv * q.rhoinv;
+    q.mu = m.mu;
+    q.c = av ? m.sound_speed(r) : 0.0;
+    q.vv[0] = q.v[0];
+    q.vv[1] = q.v[1];
+    q.vv[2] = q.v[2];
+    q.wall = (wallbit && (mask[i] & wallbit)) ? 1.0 : 0.0;
   }
 }
 
@@ -604,9 +616,11 @@ void PairSPHGrid::wall_state()
 
   for (int i = 0; i < nall; i++) {
     if (!(mask[i] & wallbit)) continue;
-    prhoinv[i] = 1.0 / rho[i];
-    prho2[i] = p[i] * prhoinv[i] * prhoinv[i];
-    if (av_alpha > 0.0 || av_beta > 0.0) csound[i] = mat[type[i]].sound_speed(rho[i]);
+    pd[i].rhoinv = 1.0 / rho[i];
+    pd[i].prho2 = p[i] * pd[i].rhoinv * pd[i].rhoinv;
+    if (av_alpha > 0.0 || av_beta > 0.0) pd[i].c = mat[type[i]].sound_speed(rho[i]);
+    if (wall_mode == ADAMI_NOSLIP)
+      for (int k = 0; k < 3; k++) pd[i].vv[k] = vwall[i][k];
   }
 }
 
@@ -665,7 +679,6 @@ void PairSPHGrid::forces()
 {
   const int nall = atom->nlocal + atom->nghost;
   int terms = 0;
-  if (evflag) terms |= EV;
   if (viscosity_mode == MORRIS_VISCOSITY) {
     bool any = false;
     for (int t = 1; t <= atom->ntypes; t++) any = any || mat[t].mu > 0.0;
@@ -674,6 +687,7 @@ void PairSPHGrid::forces()
   if (av_alpha > 0.0 || av_beta > 0.0) terms |= ARTIFICIAL;
   if (wall_mode != NO_WALL) terms |= WALL;
   if (density_mode == CONTINUITY_DENSITY) terms |= CONTINUITY;
+  if (h_min != h_max) terms |= VARIABLE_H;
 
   if (terms & CONTINUITY) {
     double *drho = fix->drho();
@@ -692,23 +706,24 @@ void PairSPHGrid::forces()
 template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
 {
   using KE = KernelEval<DIM, SHAPE>;
-  constexpr bool EVFLAG = TERMS & EV;
   constexpr bool VISC = TERMS & VISCOSITY;
   constexpr bool AV = TERMS & ARTIFICIAL;
   constexpr bool WALLS = TERMS & WALL;
   constexpr bool CONT = TERMS & CONTINUITY;
+  constexpr bool VARH = TERMS & VARIABLE_H;
   const double kappa = SHAPE::kappa;
 
-  double **x = atom->x, **v = atom->v, **f = atom->f;
-  const int *mask = atom->mask;
+  double **f = atom->f;
   double *drho = fix->drho();
-  const double *h = fix->h();
+  const Particle *P = pd;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const double inv_ftm2v = 1.0 / force->ftm2v;
-  const bool freeslip = wall_mode == ADAMI_FREESLIP;
+  const double freeslip = (wall_mode == ADAMI_FREESLIP) ? 1.0 : 0.0;
   const double alpha = av_alpha, beta = av_beta;
   const double visc_eta2 = eta * eta;
+  // uniform h: hbar, its inverse and the support are the same for every pair
+  const double h_u = h_max, hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
 
   const int inum = list->inum;
   const int *ilist = list->ilist, *numneigh = list->numneigh;
@@ -716,74 +731,63 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    const double hi = h[i];
-    const double Pi = prho2[i], rhoinvi = prhoinv[i], mui = pmu[i];
-    const double mi = pmass[i] * inv_ftm2v;    // force = mass * acceleration / ftm2v
-    const double mi_rho = pmass[i];
-    const bool wi = WALLS && (mask[i] & wallbit);
-    const double *vi = (WALLS && wi && !freeslip) ? vwall[i] : v[i];
-    const double *vic = v[i];
+    const Particle &pi = P[i];
+    const double xi = pi.x[0], yi = pi.x[1], zi = pi.x[2];
+    const double hi = pi.h, wi = pi.wall;
+    const double Pi = pi.prho2, rhoinvi = pi.rhoinv, mui = pi.mu;
+    const double mi = pi.m * inv_ftm2v;    // force = mass * acceleration / ftm2v
+    const double mi_rho = pi.m;
     const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
 
-    for (int jj = 0; jj < numneigh[i]; jj++) {
+    for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
+      const Particle &pj = P[j];
+      const double dx = xi - pj.x[0], dy = yi - pj.x[1], dz = zi - pj.x[2];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      const double hbar = 0.5 * (hi + h[j]);
-      const double supp = kappa * hbar;
-      if (rsq >= supp * supp) continue;
-
-      bool wj = false;
-      if (WALLS) {
-        wj = mask[j] & wallbit;
-        if (wi && wj) continue;    // walls do not act on walls
+      double hbar, hinv;
+      if (VARH) {
+        hbar = 0.5 * (hi + pj.h);
+        if (rsq >= kappa * kappa * hbar * hbar) continue;
+        hinv = 1.0 / hbar;
+      } else {
+        if (rsq >= suppsq_u) continue;
+        hbar = h_u;
+        hinv = hinv_u;
       }
+      if (WALLS && wi != 0.0 && pj.wall != 0.0) continue;    // walls do not act on walls
 
-      const double hinv = 1.0 / hbar;
       const double F = KE::gradient_factor(sqrt(rsq), hinv);    // grad_i W_ij = F (x_i - x_j)
-      const double mj = pmass[j];
 
-      // pressure: s * (x_i - x_j) is the acceleration of i per unit m_j
-      double s = -(Pi + prho2[j]) * F;
+      // pressure (Monaghan 1992, eq. 3.3): s (x_i - x_j) per unit m_j
+      double s = -(Pi + pj.prho2) * F;
 
-      // continuity velocity difference (actual velocities)
-      const double cvx = vic[0] - v[j][0], cvy = vic[1] - v[j][1], cvz = vic[2] - v[j][2];
+      // velocity difference of the continuity and artificial viscosity terms
+      const double cvx = pi.v[0] - pj.v[0], cvy = pi.v[1] - pj.v[1], cvz = pi.v[2] - pj.v[2];
 
-      if (AV) {
+      if (AV) {    // Monaghan 1992, eq. 4.1-4.2: only approaching pairs
         const double vdotr = cvx * dx + cvy * dy + cvz * dz;
         if (vdotr < 0.0) {
           const double muij = hbar * vdotr / (rsq + 0.01 * hbar * hbar);
-          const double cbar = 0.5 * (csound[i] + csound[j]);
-          const double rhobar_inv = 2.0 / (1.0 / rhoinvi + 1.0 / prhoinv[j]);
+          const double cbar = 0.5 * (pi.c + pj.c);
+          const double rhobar_inv = 2.0 / (1.0 / rhoinvi + 1.0 / pj.rhoinv);
           s -= (-alpha * cbar * muij + beta * muij * muij) * rhobar_inv * F;
         }
       }
 
       double fx = s * dx, fy = s * dy, fz = s * dz;
 
-      if (VISC) {
-        bool on = true;
-        double vjx = v[j][0], vjy = v[j][1], vjz = v[j][2];
-        if (WALLS) {
-          if (freeslip && (wi || wj)) on = false;
-          else if (wj) {
-            vjx = vwall[j][0];
-            vjy = vwall[j][1];
-            vjz = vwall[j][2];
-          }
-        }
-        if (on) {
-          const double kv =
-              (mui + pmu[j]) * F * rsq * rhoinvi * prhoinv[j] / (rsq + visc_eta2 * hbar * hbar);
-          fx += kv * (vi[0] - vjx);
-          fy += kv * (vi[1] - vjy);
-          fz += kv * (vi[2] - vjz);
-        }
+      if (VISC) {    // Morris et al. 1997, eq. 8; free-slip walls exert no shear
+        const double on = WALLS ? 1.0 - freeslip * (wi > pj.wall ? wi : pj.wall) : 1.0;
+        const double kv =
+            on * (mui + pj.mu) * F * rsq * rhoinvi * pj.rhoinv / (rsq + visc_eta2 * hbar * hbar);
+        fx += kv * (pi.vv[0] - pj.vv[0]);
+        fy += kv * (pi.vv[1] - pj.vv[1]);
+        fz += kv * (pi.vv[2] - pj.vv[2]);
       }
 
-      const double mm = mi * mj;
+      const double mm = mi * pj.m;
       fx *= mm;
       fy *= mm;
       fz *= mm;
@@ -798,13 +802,13 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         f[j][2] -= fz;
       }
 
-      if (CONT) {
+      if (CONT) {    // Monaghan 1992, eq. 2.12
         const double dv = (cvx * dx + cvy * dy + cvz * dz) * F;
-        drhoi += mj * dv;
+        drhoi += pj.m * dv;
         if (own_j) drho[j] += mi_rho * dv;
       }
 
-      if (EVFLAG) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, fz, dx, dy, dz);
+      if (evflag) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, fz, dx, dy, dz);
     }
     f[i][0] += fxi;
     f[i][1] += fyi;
@@ -900,7 +904,7 @@ void *PairSPHGrid::extract(const char *str, int &dim)
 double PairSPHGrid::memory_usage()
 {
   double bytes = Pair::memory_usage();
-  bytes += 5.0 * nmax * sizeof(double);
+  bytes += (double) nmax * sizeof(Particle);
   if (wallsum) bytes += 11.0 * nmax * sizeof(double);
   return bytes;
 }

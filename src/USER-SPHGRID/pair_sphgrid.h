@@ -40,12 +40,20 @@ class PairSPHGrid : public Pair {
   double memory_usage() override;
 
   // the terms a deck switches on; each is a template bit of the pair loop
-  enum Term { EV = 1, VISCOSITY = 2, ARTIFICIAL = 4, WALL = 8, CONTINUITY = 16, NTERMS = 32 };
+  enum Term {
+    VISCOSITY = 1,     // Morris viscosity (some type has mu > 0)
+    ARTIFICIAL = 2,    // Monaghan artificial viscosity
+    WALL = 4,          // Adami walls
+    CONTINUITY = 8,    // continuity density (else summation)
+    VARIABLE_H = 16,   // h differs between particles (else hbar = h for every pair)
+    NTERMS = 32
+  };
 
   const SPHGrid::Kernel &kernel() const { return kern; }
   const SPHGrid::Material &material(int type) const { return mat[type]; }
   bool continuity() const { return density_mode == CONTINUITY_DENSITY; }
   double hmax() const { return h_max; }
+  bool uniform_h() const { return h_min == h_max; }
   int wall_groupbit() const { return wallbit; }
 
  protected:
@@ -67,17 +75,27 @@ class PairSPHGrid : public Pair {
 
   SPHGrid::Material *mat;    // per type, 1..ntypes
   double h_max;              // largest h over all ranks when the lists were sized
+  double h_min;              // smallest h: equal to h_max selects the uniform-h pair loop
   double binsize_set;        // bin size this style last gave neighbor (0: none)
 
   FixSPHGrid *fix;
   int nmax;
-  // per local and ghost particle, refreshed every step so the pair loop does
-  // no division, pow or type lookup
-  double *pmass;        // mass
-  double *prho2;        // p / rho^2
-  double *prhoinv;      // 1 / rho
-  double *pmu;          // dynamic viscosity
-  double *csound;       // sound speed (artificial viscosity only)
+  // What the pair loop reads of particle j, per local and ghost particle,
+  // packed into two cache lines and refreshed every step, so that the loop
+  // does no division, pow or type lookup for it and touches one record.
+  struct alignas(64) Particle {
+    double x[3], h;
+    double v[3], m;
+    double prho2;     // p / rho^2
+    double rhoinv;    // 1 / rho
+    double mu;        // dynamic viscosity
+    double c;         // sound speed (artificial viscosity only)
+    double vv[3];     // velocity in the viscous term (Adami no-slip walls: extrapolated)
+    double wall;      // 1 for a particle of the wall group, else 0
+  };
+  Particle *pd;
+
+
   double **wallsum;     // Adami sums per wall particle: W, pW, rho r W (3), v W (3)
   double **vwall;       // wall velocity seen by the viscous term
   CommStage stage;
