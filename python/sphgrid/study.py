@@ -10,7 +10,8 @@ analytic curves at the sampled times), convergence.png (error against N with
 the fitted order) and front.png (error against run time: the accuracy-cost
 front).
 
-    sphgrid-study                       # the full study (tens of minutes)
+    sphgrid-study                       # the full study: about 7 minutes on 2 cores
+                                        # (this package at N 10-80, the references at 10-40)
     sphgrid-study --quick               # the short form the README's demo runs
 """
 
@@ -210,7 +211,8 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true",
                     help="short form: N 10 20 40 with Wendland C2, the reference packages at N 10 20")
     ap.add_argument("--N-ref", type=int, nargs="+", default=None,
-                    help="resolutions of the reference packages (default: those of --N; 10 20 with --quick)")
+                    help="resolutions of the reference packages (default: those of --N up to 40; "
+                         "up to 20 with --quick)")
     ap.add_argument("--timeout", type=float, default=None, help="seconds allowed per run")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
@@ -220,7 +222,9 @@ def main(argv=None):
     deckdir = validate.FLOWS[a.flow]["decks"]["sphgrid"].split("/")[0]
     out = Path(a.out or validate.repo_root() / "examples" / deckdir / "output")
     out.mkdir(parents=True, exist_ok=True)
-    Ns_ref = a.N_ref or ([n for n in Ns if n <= 20] if a.quick else Ns)
+    # RHEO costs ~80x this package per run (N = 40: 80 s against 1 s), so the
+    # references stop at N = 40 unless asked for more
+    Ns_ref = a.N_ref or [n for n in Ns if n <= (20 if a.quick else 40)]
     ncases = sum(len(kernels) * len(Ns) if c == "sphgrid" else len(Ns_ref) for c in codes)
     print(f"sphgrid-study: {a.flow}, codes {', '.join(codes)}, kernels {', '.join(kernels)}, N {Ns}, "
           f"to t nu/L^2 = {a.tend} on {a.np} ranks: {ncases} runs", flush=True)

@@ -107,6 +107,9 @@ def run_case(outdir, flow="poiseuille", code="sphgrid", N=20, kernel="wendland/c
     if not lmp or (code == "sphgrid" and not plugin):
         raise RuntimeError("no lmp/plugin found: run scripts/setup.sh (or make) first, "
                            "or set SPHGRID_LMP and SPHGRID_PLUGIN")
+    if code not in FLOWS[flow]["decks"]:
+        raise ValueError(f"no {code} deck for the {flow} flow: the reference packages run "
+                         f"{', '.join(f for f in FLOWS if code in FLOWS[f]['decks'])} only")
     deck = repo_root() / "examples" / FLOWS[flow]["decks"][code]
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -267,16 +270,26 @@ def main(argv=None):
     ap.add_argument("--code", default="sphgrid", choices=["sphgrid", "sph", "rheo"])
     ap.add_argument("--N", type=int, default=20, help="particles across the channel")
     ap.add_argument("--kernel", default="wendland/c2")
-    ap.add_argument("--hdx", type=float, default=None, help="h / dx (default: the deck's)")
+    ap.add_argument("--hdx", type=float, default=None,
+                    help="h / dx (default: the deck's; for --code sph the Lucy support / dx)")
     ap.add_argument("--tend", type=float, default=1.0, help="run time in units of L^2/nu")
     ap.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks")
-    ap.add_argument("--out", default=str(repo_root() / "examples" / "poiseuille" / "output"))
+    ap.add_argument("--out", default=None, help="output folder (default: examples/<flow>/output)")
     ap.add_argument("--engine", default="lmp", choices=["lmp", "python"],
                     help="lmp: run the lmp executable (under mpirun for --np > 1); python: run the deck "
                          "in this process through LAMMPS's Python module (start this script under "
                          "mpirun for several ranks) and also check the particles gathered by atom ID")
     a = ap.parse_args(argv)
+    if a.out is None:
+        a.out = str(repo_root() / "examples" / FLOWS[a.flow]["decks"]["sphgrid"].split("/")[0] / "output")
+    if a.code not in FLOWS[a.flow]["decks"]:
+        ap.error(f"--code {a.code} has no deck for --flow {a.flow}")
     if a.engine == "python":
+        if a.code != "sphgrid":
+            ap.error("--engine python runs this package's decks only (use --engine lmp for sph, rheo)")
+        if a.np_ != 2 and "OMPI_COMM_WORLD_SIZE" not in os.environ:
+            print("sphgrid-validate: --engine python runs on the ranks this script was started on; "
+                  "start it under mpirun for more than one", flush=True)
         info, profile, particles = run_in_process(a.out, a.flow, a.N, a.kernel, a.hdx, a.tend, finalize=True)
         errors = profile_errors(profile, info["timestep"], a.flow)
         pe = particle_errors(particles, info["steps"] * info["timestep"] * PHYSICS["nu"] / PHYSICS["L"] ** 2,

@@ -61,7 +61,6 @@ PairSPHGrid::PairSPHGrid(LAMMPS *lmp) : Pair(lmp)
   comm_forward = 5;
   comm_reverse = 8;
 
-  kernel_set = false;
   density_mode = CONTINUITY_DENSITY;
   viscosity_mode = MORRIS_VISCOSITY;
   wall_mode = NO_WALL;
@@ -132,7 +131,6 @@ void PairSPHGrid::settings(int narg, char **arg)
     error->all(FLERR, "Unknown kernel '{}' in pair_style sphgrid: use one of {}", arg[0],
                Kernel::names());
   kern = Kernel(kt, domain->dimension);
-  kernel_set = true;
 
   // defaults, so that a second pair_style command starts afresh
   density_mode = CONTINUITY_DENSITY;
@@ -300,7 +298,6 @@ void PairSPHGrid::coeff(int narg, char **arg)
 
 void PairSPHGrid::init_style()
 {
-  if (!kernel_set) error->all(FLERR, "pair_style sphgrid needs a kernel");
   kern.dim = domain->dimension;
 
   auto fixes = modify->get_fix_by_style("^sphgrid$");

@@ -64,7 +64,6 @@ class PairSPHGrid : public Pair {
   enum CommStage { COMM_RHO, COMM_WALLSUM, COMM_WALLSTATE, COMM_DRHO };
 
   SPHGrid::Kernel kern;
-  bool kernel_set;
   int density_mode, viscosity_mode, wall_mode, bins_mode;
   double av_alpha, av_beta;
   double eps;     // the paper's cell margin
