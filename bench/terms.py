@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from common import env
+
 HERE = Path(__file__).resolve().parent
 VARIANTS = [
     # name, pair_style options, mu
@@ -33,14 +35,6 @@ VARIANTS = [
     ("summation density instead of continuity", "density summation", 1.0e-3),
     ("everything on", "density summation artificial 0.1 0.1 wall walls adami noslip", 1.0e-3),
 ]
-
-
-def env():
-    e = {}
-    for line in (HERE.parent / "build" / "sphgrid.env").read_text().splitlines():
-        k, v = line.split("=", 1)
-        e[k] = v
-    return e
 
 
 def run(e, N, steps, options, mu, workdir):

@@ -286,6 +286,21 @@ void FixSPHGrid::warn_if_above_limits(const char *when)
 
 void FixSPHGrid::initial_integrate(int)
 {
+  half_step(true);
+}
+
+void FixSPHGrid::final_integrate()
+{
+  half_step(false);
+}
+
+/* ----------------------------------------------------------------------
+   half a kick of v and rho (continuity density), then with drift the
+   drift of x by a whole step
+------------------------------------------------------------------------- */
+
+void FixSPHGrid::half_step(bool drift)
+{
   double **x = atom->x, **v = atom->v, **f = atom->f;
   const double *rmass = atom->rmass, *mass = atom->mass;
   const int *type = atom->type, *mask = atom->mask;
@@ -302,32 +317,11 @@ void FixSPHGrid::initial_integrate(int)
     v[i][1] += dtfm * f[i][1];
     v[i][2] += dtfm * f[i][2];
     if (cont) r[i] += dth * dr[i];
-    x[i][0] += dtv * v[i][0];
-    x[i][1] += dtv * v[i][1];
-    x[i][2] += dtv * v[i][2];
-  }
-}
-
-/* ---------------------------------------------------------------------- */
-
-void FixSPHGrid::final_integrate()
-{
-  double **v = atom->v, **f = atom->f;
-  const double *rmass = atom->rmass, *mass = atom->mass;
-  const int *type = atom->type, *mask = atom->mask;
-  double *r = rho();
-  const double *dr = drho();
-  const int nlocal = atom->nlocal;
-  const bool cont = pair->continuity();
-  const double dth = 0.5 * update->dt;
-
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const double dtfm = dtf / (rmass ? rmass[i] : mass[type[i]]);
-    v[i][0] += dtfm * f[i][0];
-    v[i][1] += dtfm * f[i][1];
-    v[i][2] += dtfm * f[i][2];
-    if (cont) r[i] += dth * dr[i];
+    if (drift) {
+      x[i][0] += dtv * v[i][0];
+      x[i][1] += dtv * v[i][1];
+      x[i][2] += dtv * v[i][2];
+    }
   }
 }
 

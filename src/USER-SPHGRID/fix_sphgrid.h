@@ -69,6 +69,7 @@ class FixSPHGrid : public Fix {
   void warn_if_above_limits(const char *);
 
   void find_state();
+  void half_step(bool drift);
   void check_state();
   void set_timestep(double);
 };
