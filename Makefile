@@ -2,7 +2,8 @@
 # (Debian packages, LAMMPS, .venv, the plugin) and reuses caches when present.
 #   make demo    Poiseuille demo on 2 MPI ranks with its validation report
 #   make test    the whole test suite (ctest)
-.PHONY: all setup demo test test-unit test-mpi clean
+#   make test-sanitize   the suite against an ASan/UBSan build of the plugin
+.PHONY: all setup demo test test-unit test-mpi test-sanitize clean
 
 all: setup
 
@@ -20,6 +21,10 @@ test-unit: setup
 
 test-mpi: setup
 	@cd build && ctest --output-on-failure -L mpi
+
+# the suite against an AddressSanitizer + UBSan build of the plugin (not part of `make test`)
+test-sanitize: setup
+	@scripts/test-sanitize.sh
 
 clean:
 	rm -rf build

@@ -75,6 +75,19 @@ def read_env():
     return env
 
 
+_KEEP = ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "OMPI_MCA_rmaps_base_oversubscribe")
+
+
+def child_env(extra=None):
+    """The environment for a child lmp or mpirun: without the MPI singleton
+    variables an in-process LAMMPS of this process left behind (a child
+    mpirun would take them for an enclosing job and fail)."""
+    e = {k: v for k, v in os.environ.items()
+         if k in _KEEP or not k.startswith(("OMPI_", "PMIX_", "OPAL_", "PRTE_"))}
+    e.update(extra or {})
+    return e
+
+
 def read_ave_chunk(path):
     """Blocks of a fix ave/chunk file: list of (step, coord, values[ncol])."""
     blocks = []
@@ -129,7 +142,7 @@ def run_case(outdir, flow="poiseuille", code="sphgrid", N=20, kernel="wendland/c
                "--oversubscribe"] + cmd
     t0 = time.time()
     p = subprocess.run(cmd, cwd=outdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                       timeout=timeout, env=dict(os.environ, OMP_NUM_THREADS="1"))
+                       timeout=timeout, env=child_env({"OMP_NUM_THREADS": "1"}))
     wall = time.time() - t0
     log = outdir / f"{prefix}.log"
     if p.returncode != 0:

@@ -39,6 +39,9 @@ class Run:
         return self
 
 
+from sphgrid.validate import child_env  # noqa: E402  (the environment for child lmp/mpirun)
+
+
 def run_lmp(deck, cwd, np_=1, timeout=300, env=None, variables=None):
     """Run `lmp -in in.test` (under mpirun when np_ > 1); stdout+stderr and exit code."""
     cwd = Path(cwd)
@@ -49,8 +52,7 @@ def run_lmp(deck, cwd, np_=1, timeout=300, env=None, variables=None):
         cmd += ["-var", k, str(v)]
     if np_ > 1:
         cmd = [MPIEXEC, "-np", str(np_), "--oversubscribe", "--allow-run-as-root"] + cmd
-    e = dict(os.environ)
-    e.update(env or {})
+    e = child_env(env)
     p = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                        text=True, timeout=timeout, env=e)
     return Run(p.returncode, p.stdout, cwd)

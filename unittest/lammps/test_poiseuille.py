@@ -45,12 +45,13 @@ def test_in_process_run_gathers_by_atom_id(tmp_path):
 @pytest.mark.mpi
 def test_in_process_run_under_mpirun(tmp_path):
     import subprocess, sys
-    from conftest import MPIEXEC
+    from conftest import MPIEXEC, child_env
     cmd = [sys.executable, "-m", "sphgrid.validate", "--engine", "python", "--N", "10", "--tend", "0.05",
            "--out", str(tmp_path)]
     if NP > 1:
         cmd = [MPIEXEC, "-np", str(NP), "--oversubscribe", "--allow-run-as-root"] + cmd
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300,
+                       env=child_env())
     assert p.returncode == 0, p.stdout[-3000:]
     assert "particles gathered by atom ID at the end" in p.stdout
     assert f"on {NP} ranks" in p.stdout
