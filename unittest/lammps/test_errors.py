@@ -9,6 +9,7 @@ from conftest import PLUGIN, lattice_deck, run_lmp
 def deck(pair="wendland/c2", coeff="* * tait 1000.0 10.0 7.0 mu 1.0e-3", fix="h 0.0013", ntypes=1,
          tail="run 1", pre=""):
     """A 2D lattice with a wall group, with one line replaced by the case."""
+    # 8 x 8 lattice; the wall group is the rows y = 0, 1, 2 (3 x 8 = 24 particles)
     return f"""
 units si
 dimension 2
@@ -111,3 +112,15 @@ def test_bad_input(case, tmp_path):
 def test_good_deck_runs(tmp_path):
     """The base deck of the cases above is itself valid: each case fails for its own change."""
     run_lmp(deck(), tmp_path).ok()
+
+
+def test_adaptive_step_below_dtmin(tmp_path):
+    r = run_lmp(deck(fix="h 0.0013 adaptive yes dtmin 1.0 dtmax 2.0"), tmp_path)
+    assert r.rc != 0
+    assert "fix sphgrid: the adaptive time step" in r.out and "fell below dtmin 1" in r.out
+
+
+def test_wall_group_inside_fix_group_warns(tmp_path):
+    text = deck(pair="wendland/c2 wall walls adami noslip").replace("fix sph fluid sphgrid", "fix sph all sphgrid")
+    r = run_lmp(text, tmp_path).ok()
+    assert "WARNING: pair sphgrid: 24 particles of wall group 'walls' are also in the group of fix sphgrid" in r.out
