@@ -110,6 +110,19 @@ def summarise(runs, Ns_fit):
     return series, summary
 
 
+def finish(fig, ax, xlabel, title, path):
+    """Labels, legend and grid of a log-log error plot, saved and closed."""
+    import matplotlib.pyplot as plt
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("max relative L2 error over sampled times")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def plots(out, flow, series, summary):
     import matplotlib
     matplotlib.use("Agg")
@@ -148,28 +161,16 @@ def plots(out, flow, series, summary):
         er = [r["headline_L2"] for r in rs]
         o = orders.get(key)
         ax.loglog(Ns, er, "o-", label=series_label(rs[0]) + (f" (order {o:.2f})" if o is not None else ""))
-    ax.set_xlabel("particles across the channel N")
-    ax.set_ylabel("max relative L2 error over sampled times")
-    ax.set_title(f"{flow}: error against resolution")
-    ax.legend(fontsize=7)
-    ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out / "convergence.png", dpi=110)
-    plt.close(fig)
+    finish(fig, ax, "particles across the channel N", f"{flow}: error against resolution",
+           out / "convergence.png")
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for key, rs in series.items():
         ax.loglog([r["loop_time"] for r in rs], [r["headline_L2"] for r in rs], "o-", label=series_label(rs[0]))
         for r in rs:
             ax.annotate(str(r["N"]), (r["loop_time"], r["headline_L2"]), fontsize=6)
-    ax.set_xlabel(f"LAMMPS loop time (s) on {rs[0]['ranks']} ranks")
-    ax.set_ylabel("max relative L2 error over sampled times")
-    ax.set_title(f"{flow}: accuracy against cost (labels: N)")
-    ax.legend(fontsize=7)
-    ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out / "front.png", dpi=110)
-    plt.close(fig)
+    finish(fig, ax, f"LAMMPS loop time (s) on {rs[0]['ranks']} ranks", f"{flow}: accuracy against cost (labels: N)",
+           out / "front.png")
 
 
 def report(out, flow, runs, summary, args):

@@ -719,8 +719,10 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   const double freeslip = (wall_mode == ADAMI_FREESLIP) ? 1.0 : 0.0;
   const double alpha = av_alpha, beta = av_beta;
   const double visc_eta2 = eta * eta;
-  // uniform h: hbar, its inverse and the support are the same for every pair
+  // uniform h: hbar, its inverse, the support and the viscous regularisation
+  // are the same for every pair
   const double h_u = h_max, hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
+  const double eta2hsq_u = visc_eta2 * h_max * h_max;
 
   const int inum = list->inum;
   const int *ilist = list->ilist, *numneigh = list->numneigh;
@@ -777,8 +779,8 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
 
       if (VISC) {    // Morris et al. 1997, eq. 8; free-slip walls exert no shear
         const double on = WALLS ? 1.0 - freeslip * (wi > pj.wall ? wi : pj.wall) : 1.0;
-        const double kv =
-            on * (mui + pj.mu) * F * rsq * rhoinvi * pj.rhoinv / (rsq + visc_eta2 * hbar * hbar);
+        const double eta2hsq = VARH ? visc_eta2 * hbar * hbar : eta2hsq_u;
+        const double kv = on * (mui + pj.mu) * F * rsq * rhoinvi * pj.rhoinv / (rsq + eta2hsq);
         fx += kv * (pi.vv[0] - pj.vv[0]);
         fy += kv * (pi.vv[1] - pj.vv[1]);
         fz += kv * (pi.vv[2] - pj.vv[2]);

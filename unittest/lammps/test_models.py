@@ -4,7 +4,7 @@ state per type, free-slip Adami walls (plug flow), frozen walls."""
 import numpy as np
 import pytest
 
-from conftest import KERNELS, PLUGIN, gather, kernel_w, lattice_deck, run_lmp
+from conftest import PLUGIN, gather, kernel_w, lattice_deck, read_dump, run_lmp
 
 
 def commands(inst, text):
@@ -52,36 +52,43 @@ def test_equation_of_state_per_type(lmp, eos, rho0, c0, extra, p_of):
     assert np.ptp(rho[one]) > 0
 
 
-FREESLIP = f"""
+def channel(layers, h, tail):
+    """A 2D channel of 10 fluid rows (dx = 1e-4) between `layers` rows of
+    wall particles below and above, 8 columns, periodic along x."""
+    return f"""
 units si
 dimension 2
 atom_style atomic
 atom_modify map array
 boundary p f p
 lattice sq 1.0e-4 origin 0.5 0.5 0
-region box block 0 8 -6 16 -0.5 0.5
+region box block 0 8 -{layers} {10 + layers} -0.5 0.5
 create_box 2 box
 region fl block INF INF 0 10 INF INF
 create_atoms 1 region fl
-region wl block INF INF -6 0 INF INF
+region wl block INF INF -{layers} 0 INF INF
 create_atoms 2 region wl
-region wh block INF INF 10 16 INF INF
+region wh block INF INF 10 {10 + layers} INF INF
 create_atoms 2 region wh
 group fluid type 1
 group walls type 2
 mass * 1.0e-5
 plugin load {PLUGIN}
-pair_style sphgrid wendland/c2 wall walls adami freeslip
-pair_coeff * * tait 1000.0 0.0316 7.0 mu 1.0e-3
 neighbor 2.0e-5 bin
-fix sph fluid sphgrid h 2.0e-4
+fix sph fluid sphgrid h {h}
 fix drive fluid gravity 1.0e-4 vector 1 0 0
 fix 2d all enforce2d
+""" + tail
+
+
+FREESLIP = channel(6, 2.0e-4, """
+pair_style sphgrid wendland/c2 wall walls adami freeslip
+pair_coeff * * tait 1000.0 0.0316 7.0 mu 1.0e-3
 timestep 1.0e-3
 dump d all custom 500 fs.dump id type y vx vy d_rho
 dump_modify d format float %.17g
 run 500
-"""
+""")
 
 
 def test_freeslip_walls_give_plug_flow(tmp_path):
@@ -95,12 +102,10 @@ def test_freeslip_walls_give_plug_flow(tmp_path):
     # (x1.5 for the small transverse motion it drives); its pressure drives
     # acoustic transverse velocities below c0 times that bound.
     run_lmp(FREESLIP, tmp_path).ok()
-    lines = (tmp_path / "fs.dump").read_text().splitlines()
-    start = max(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
-    d = np.array([[float(v) for v in l.split()] for l in lines[start + 1:]])
-    fluid = d[:, 1] == 1
+    d = read_dump(tmp_path / "fs.dump")
+    fluid = d["type"] == 1
     t = 500 * 1.0e-3
-    np.testing.assert_allclose(d[fluid, 3], 1.0e-4 * t, rtol=1e-5)
+    np.testing.assert_allclose(d["vx"][fluid], 1.0e-4 * t, rtol=1e-5)
     dx, h, V = 1.0e-4, 2.0e-4, 1.0e-8
     wx, wy = np.meshgrid((np.arange(-8, 16) + 0.5) * dx, np.concatenate(
         [(np.arange(-6, 0) + 0.5) * dx, (np.arange(10, 16) + 0.5) * dx]))
@@ -111,53 +116,30 @@ def test_freeslip_walls_give_plug_flow(tmp_path):
                 for s_ in np.linspace(0.0, dx, 41)]
         bound = max(bound, np.ptp(sums))
     assert bound > 0.0
-    assert np.abs(d[fluid, 5] / 1000.0 - 1.0).max() <= 1.5 * bound
-    assert np.abs(d[fluid, 4]).max() <= 0.0316 * 1.5 * bound
-    assert np.abs(d[~fluid, 3]).max() == 0.0   # walls stay at rest
+    assert np.abs(d["d_rho"][fluid] / 1000.0 - 1.0).max() <= 1.5 * bound
+    assert np.abs(d["vy"][fluid]).max() <= 0.0316 * 1.5 * bound
+    assert np.abs(d["vx"][~fluid]).max() == 0.0   # walls stay at rest
 
 
 def test_noslip_walls_shear_the_same_channel(tmp_path):
     # the same channel with no-slip walls: the wall layer is slowed down
     # (the difference to the free-slip test is the wall condition alone)
     run_lmp(FREESLIP.replace("freeslip", "noslip"), tmp_path).ok()
-    lines = (tmp_path / "fs.dump").read_text().splitlines()
-    start = max(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
-    d = np.array([[float(v) for v in l.split()] for l in lines[start + 1:]])
-    fluid = d[:, 1] == 1
-    y, u = d[fluid, 2], d[fluid, 3]
+    d = read_dump(tmp_path / "fs.dump")
+    fluid = d["type"] == 1
+    y, u = d["y"][fluid], d["vx"][fluid]
     assert u[y < 1e-4].mean() < 0.5 * u[np.abs(y - 5e-4) < 1e-4].mean()
 
 
-FROZEN = """
-variable N index 10
-units si
-dimension 2
-atom_style atomic
-atom_modify map array
-boundary p f p
-lattice sq 1.0e-4 origin 0.5 0.5 0
-region box block 0 8 -5 15 -0.5 0.5
-create_box 2 box
-region fl block INF INF 0 10 INF INF
-create_atoms 1 region fl
-region wall1 block INF INF -5 0 INF INF
-create_atoms 2 region wall1
-region wall2 block INF INF 10 15 INF INF
-create_atoms 2 region wall2
-group fluid type 1
-mass * 1.0e-5
-plugin load PLUGIN
+# plain frozen walls: no wall keyword, the wall particles are simply not integrated
+FROZEN = channel(5, 1.5e-4, """
 pair_style sphgrid wendland/c2
 pair_coeff * * tait 1000.0 0.0316 7.0 mu 1.0e-3
-neighbor 2.0e-5 bin
-fix sph fluid sphgrid h 1.5e-4
-fix drive fluid gravity 1.0e-4 vector 1 0 0
-fix 2d all enforce2d
 timestep 1.0e-3
 dump d all custom 1400 fz.dump id type x y vx d_rho
 dump_modify d format float %.17g
 run 1400
-"""
+""")
 
 
 def test_frozen_walls(tmp_path):
@@ -165,13 +147,11 @@ def test_frozen_walls(tmp_path):
     # they do not move, keep rho0, and the steady flow is the parabola of a
     # channel whose no-slip planes lie a fraction of dx inside the walls
     # (a known first-order wall error of frozen particles): fitted offset in (0, dx).
-    run_lmp(FROZEN.replace("PLUGIN", PLUGIN), tmp_path).ok()
-    lines = (tmp_path / "fz.dump").read_text().splitlines()
-    start = max(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
-    d = np.array([[float(v) for v in l.split()] for l in lines[start + 1:]])
-    wall, fluid = d[:, 1] == 2, d[:, 1] == 1
-    assert np.abs(d[wall, 4]).max() == 0.0 and (d[wall, 5] == 1000.0).all()
-    y, u = d[fluid, 3], d[fluid, 4]
+    run_lmp(FROZEN, tmp_path).ok()
+    d = read_dump(tmp_path / "fz.dump")
+    wall, fluid = d["type"] == 2, d["type"] == 1
+    assert np.abs(d["vx"][wall]).max() == 0.0 and (d["d_rho"][wall] == 1000.0).all()
+    y, u = d["y"][fluid], d["vx"][fluid]
     # t = 1.4 L^2/nu: steady (transient below 1e-5 u_max). u = F/(2 nu) (y + a)(L + a - y) for offset a
     F, nu, L, dx = 1.0e-4, 1.0e-6, 1.0e-3, 1.0e-4
     best = min(np.linspace(0.0, 2 * dx, 401),
