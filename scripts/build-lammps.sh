@@ -14,6 +14,8 @@ mkdir -p "$cache"
 
 if [ -n "${LAMMPS_SOURCE_DIR:-}" ]; then
   src=$(cd "$LAMMPS_SOURCE_DIR" && pwd)
+  # accept the tree or its src/ folder (what the plugin's CMake calls LAMMPS_SOURCE_DIR)
+  if [ -f "$src/lammps.h" ] && [ -f "$src/../cmake/CMakeLists.txt" ]; then src=$(cd "$src/.." && pwd); fi
   if [ ! -f "$src/src/lammps.h" ] || [ ! -f "$src/cmake/CMakeLists.txt" ]; then
     echo "build-lammps: LAMMPS_SOURCE_DIR=$LAMMPS_SOURCE_DIR is not a LAMMPS source tree (no src/lammps.h or cmake/CMakeLists.txt)." >&2
     exit 1
