@@ -44,7 +44,9 @@ target_include_directories(sphgrid_styles PRIVATE ${SPHGRID_DIR})
 target_link_libraries(sphgrid_styles PRIVATE lammps)
 target_compile_options(sphgrid_styles PRIVATE -Wall -Wextra -Wno-unused-parameter
   # sqrt without errno, so that it inlines
-  -fno-math-errno)
+  -fno-math-errno
+  # the pair loop's "omp simd" (no OpenMP runtime)
+  -fopenmp-simd)
 option(SPHGRID_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 if(SPHGRID_NATIVE)
   target_compile_options(sphgrid_styles PRIVATE -march=native)

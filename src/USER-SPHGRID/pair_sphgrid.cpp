@@ -710,9 +710,9 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   constexpr bool VARH = TERMS & VARIABLE_H;
   const double kappa = SHAPE::kappa;
 
-  double **f = atom->f;
-  double *drho = fix->drho();
-  const Particle *P = pd;
+  double *const f0 = &atom->f[0][0];
+  double *const drho = fix->drho();
+  const Particle *const P = pd;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const double inv_ftm2v = 1.0 / force->ftm2v;
@@ -731,87 +731,113 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const Particle &pi = P[i];
-    const double xi = pi.x[0], yi = pi.x[1], zi = pi.x[2];
-    const double hi = pi.h, wi = pi.wall;
-    const double Pi = pi.prho2, rhoinvi = pi.rhoinv, mui = pi.mu;
     const double mi = pi.m * inv_ftm2v;    // force = mass * acceleration / ftm2v
-    const double mi_rho = pi.m;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
 
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const Particle &pj = P[j];
-      const double dx = xi - pj.x[0], dy = yi - pj.x[1], dz = zi - pj.x[2];
+    // One pair: the force on i (fx, fy, fz) and v_ij . grad_i W_ij (dv).
+    // Branch-free, so that the loop below vectorises: a pair outside the
+    // support (or a wall-wall pair) gets F = 0 and adds nothing.
+    auto pair = [&](const Particle &pj, double dx, double dy, double dz, double &fx, double &fy,
+                    double &fz, double &dv) {
       const double rsq = dx * dx + dy * dy + dz * dz;
-      double hbar, hinv;
+      double hbar, hinv, suppsq;
       if (VARH) {
-        hbar = 0.5 * (hi + pj.h);
-        if (rsq >= kappa * kappa * hbar * hbar) continue;
+        hbar = 0.5 * (pi.h + pj.h);
         hinv = 1.0 / hbar;
+        suppsq = kappa * kappa * hbar * hbar;
       } else {
-        if (rsq >= suppsq_u) continue;
         hbar = h_u;
         hinv = hinv_u;
+        suppsq = suppsq_u;
       }
-      if (WALLS && wi != 0.0 && pj.wall != 0.0) continue;    // walls do not act on walls
-
-      const double F = KE::gradient_factor(sqrt(rsq), hinv);    // grad_i W_ij = F (x_i - x_j)
+      bool inside = rsq < suppsq;
+      if (WALLS) inside = inside && !(pi.wall != 0.0 && pj.wall != 0.0);    // walls do not act on walls
+      // grad_i W_ij = F (x_i - x_j)
+      const double F = inside ? KE::gradient_factor(sqrt(rsq), hinv) : 0.0;
 
       // pressure (Monaghan 1992, eq. 3.3): s (x_i - x_j) per unit m_j
-      double s = -(Pi + pj.prho2) * F;
+      double s = -(pi.prho2 + pj.prho2) * F;
 
       // velocity difference of the continuity and artificial viscosity terms
       const double cvx = pi.v[0] - pj.v[0], cvy = pi.v[1] - pj.v[1], cvz = pi.v[2] - pj.v[2];
+      const double vdotr = cvx * dx + cvy * dy + cvz * dz;
 
       if (AV) {    // Monaghan 1992, eq. 4.1-4.2: only approaching pairs
-        const double vdotr = cvx * dx + cvy * dy + cvz * dz;
-        if (vdotr < 0.0) {
-          const double muij = hbar * vdotr / (rsq + 0.01 * hbar * hbar);
-          const double cbar = 0.5 * (pi.c + pj.c);
-          const double rhobar_inv = 2.0 / (1.0 / rhoinvi + 1.0 / pj.rhoinv);
-          s -= (-alpha * cbar * muij + beta * muij * muij) * rhobar_inv * F;
-        }
+        const double muij = hbar * vdotr / (rsq + 0.01 * hbar * hbar);
+        const double cbar = 0.5 * (pi.c + pj.c);
+        const double rhobar_inv = 2.0 * pi.rhoinv * pj.rhoinv / (pi.rhoinv + pj.rhoinv);
+        const double piij = (-alpha * cbar * muij + beta * muij * muij) * rhobar_inv;
+        s -= (vdotr < 0.0 ? piij : 0.0) * F;
       }
 
-      double fx = s * dx, fy = s * dy, fz = s * dz;
+      fx = s * dx;
+      fy = s * dy;
+      fz = s * dz;
 
       if (VISC) {    // Morris et al. 1997, eq. 8; free-slip walls exert no shear
-        const double on = WALLS ? 1.0 - freeslip * (wi > pj.wall ? wi : pj.wall) : 1.0;
+        const double on = WALLS ? 1.0 - freeslip * (pi.wall > pj.wall ? pi.wall : pj.wall) : 1.0;
         const double eta2hsq = VARH ? visc_eta2 * hbar * hbar : eta2hsq_u;
-        const double kv = on * (mui + pj.mu) * F * rsq * rhoinvi * pj.rhoinv / (rsq + eta2hsq);
-        fx += kv * (pi.vv[0] - pj.vv[0]);
-        fy += kv * (pi.vv[1] - pj.vv[1]);
-        fz += kv * (pi.vv[2] - pj.vv[2]);
+        const double kv = on * (pi.mu + pj.mu) * F * rsq * pi.rhoinv * pj.rhoinv / (rsq + eta2hsq);
+        // without walls the viscous velocity is the velocity
+        const double *vi = WALLS ? pi.vv : pi.v, *vj = WALLS ? pj.vv : pj.v;
+        fx += kv * (vi[0] - vj[0]);
+        fy += kv * (vi[1] - vj[1]);
+        fz += kv * (vi[2] - vj[2]);
       }
 
       const double mm = mi * pj.m;
       fx *= mm;
       fy *= mm;
       fz *= mm;
-      fxi += fx;
-      fyi += fy;
-      fzi += fz;
+      dv = vdotr * F;    // Monaghan 1992, eq. 2.12
+    };
 
-      const bool own_j = newton_pair || j < nlocal;
-      if (own_j) {
-        f[j][0] -= fx;
-        f[j][1] -= fy;
-        f[j][2] -= fz;
+    if (!evflag) {
+      // the j of one i are distinct, so the updates of f[j] and drho[j] do not conflict
+#pragma omp simd reduction(+ : fxi, fyi, fzi, drhoi)
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const Particle &pj = P[j];
+        double fx, fy, fz, dv;
+        pair(pj, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1], pi.x[2] - pj.x[2], fx, fy, fz, dv);
+        fxi += fx;
+        fyi += fy;
+        fzi += fz;
+        // with newton off, a ghost j's share is computed by its owner
+        const double own_j = (newton_pair || j < nlocal) ? 1.0 : 0.0;
+        f0[3 * j] -= own_j * fx;
+        f0[3 * j + 1] -= own_j * fy;
+        f0[3 * j + 2] -= own_j * fz;
+        if (CONT) {
+          drhoi += pj.m * dv;
+          drho[j] += own_j * pi.m * dv;
+        }
       }
-
-      if (CONT) {    // Monaghan 1992, eq. 2.12
-        const double dv = (cvx * dx + cvy * dy + cvz * dz) * F;
-        drhoi += pj.m * dv;
-        if (own_j) drho[j] += mi_rho * dv;
+    } else {
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const Particle &pj = P[j];
+        const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1], dz = pi.x[2] - pj.x[2];
+        double fx, fy, fz, dv;
+        pair(pj, dx, dy, dz, fx, fy, fz, dv);
+        fxi += fx;
+        fyi += fy;
+        fzi += fz;
+        if (newton_pair || j < nlocal) {
+          f0[3 * j] -= fx;
+          f0[3 * j + 1] -= fy;
+          f0[3 * j + 2] -= fz;
+          if (CONT) drho[j] += pi.m * dv;
+        }
+        if (CONT) drhoi += pj.m * dv;
+        ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, fz, dx, dy, dz);
       }
-
-      if (evflag) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, fz, dx, dy, dz);
     }
-    f[i][0] += fxi;
-    f[i][1] += fyi;
-    f[i][2] += fzi;
+    f0[3 * i] += fxi;
+    f0[3 * i + 1] += fyi;
+    f0[3 * i + 2] += fzi;
     if (CONT) drho[i] += drhoi;
   }
 }
