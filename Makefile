@@ -3,7 +3,8 @@
 #   make demo    Poiseuille demo on 2 MPI ranks with its validation report
 #   make test    the whole test suite (ctest)
 #   make test-sanitize   the suite against an ASan/UBSan build of the plugin
-.PHONY: all setup demo test test-unit test-mpi test-sanitize clean
+#   make bench   rerun every benchmark into bench/results (not a test; ~40 min)
+.PHONY: all setup demo test test-unit test-mpi test-sanitize bench clean
 
 all: setup
 
@@ -25,6 +26,9 @@ test-mpi: setup
 # the suite against an AddressSanitizer + UBSan build of the plugin (not part of `make test`)
 test-sanitize: setup
 	@scripts/test-sanitize.sh
+
+bench: setup
+	@bench/run_all.sh
 
 clean:
 	rm -rf build

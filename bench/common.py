@@ -47,7 +47,25 @@ def run_lmp(deck, variables, np_=1, cwd=None, timeout=3600):
     out = p.stdout
     r = parse(out)
     r["wall"] = time.time() - t0
+    r["thermo"] = thermo(out)
     return r
+
+
+def thermo(out):
+    """The thermo rows of every run of a log: a list of dicts, column -> value."""
+    rows, header = [], None
+    for line in out.splitlines():
+        w = line.split()
+        if w and w[0] == "Step":
+            header = w
+        elif header and line.startswith("Loop time"):
+            header = None
+        elif header and len(w) == len(header):
+            try:
+                rows.append(dict(zip(header, (float(x) for x in w))))
+            except ValueError:
+                pass
+    return rows
 
 
 def parse(out):

@@ -5,7 +5,7 @@ side: the two alternate in every round, medians and their ratio reported.
 
     .venv/bin/python bench/speed.py [--n 128 256] [--dim 2] [--steps 100] [--rounds 5]
 
-Writes bench/results/speed_vs_sph.json and .md.
+Writes bench/results/speed_vs_sph.json and .md (speed_vs_sph_3d.* with --dim 3).
 """
 
 import argparse
@@ -45,7 +45,7 @@ def main():
         md.append(f"| {r['atoms']} | {1e3 * r['sphgrid']['loop_per_step']:.3f} | {1e3 * r['sph']['loop_per_step']:.3f} | "
                   f"{r['ratio_loop']:.2f} | {1e3 * r['sphgrid']['pair_per_step']:.3f} | "
                   f"{1e3 * r['sph']['pair_per_step']:.3f} | {r['ratio_pair']:.2f} |")
-    common.save("speed_vs_sph", {"benchmark": "speed_vs_sph", "dim": a.dim, "rounds": a.rounds, "rows": rows},
+    common.save("speed_vs_sph" if a.dim == 2 else f"speed_vs_sph_{a.dim}d", {"benchmark": "speed_vs_sph", "dim": a.dim, "rounds": a.rounds, "rows": rows},
                 "\n".join(md) + "\n")
     print("\n".join(md))
 

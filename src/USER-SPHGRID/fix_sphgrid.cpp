@@ -358,7 +358,7 @@ void FixSPHGrid::check_state()
   int local[NCHECK] = {0, 0, 0};
   tagint who[NCHECK] = {0, 0, 0};
   for (int i = 0; i < nlocal; i++) {
-    if (hh[i] > hmax || !(hh[i] > 0.0) || (uniform && hh[i] != hmax)) {
+    if (hh[i] > pair->hmax_type(type[i]) || !(hh[i] > 0.0) || (uniform && hh[i] != hmax)) {
       local[HGROWN] = 1;
       who[HGROWN] = atom->tag[i];
     }
@@ -384,7 +384,7 @@ void FixSPHGrid::check_state()
   if (any[HGROWN])
     error->all(FLERR,
                "fix sphgrid: at step {} the smoothing length of atom {} changed during the run (it "
-               "is above h_max {} that the neighbor lists and ghost cut-off were sized for, not > 0, "
+               "is above the largest h of its type that the neighbor lists were sized for (h_max {} overall), not > 0, "
                "or no longer the h all particles shared): pairs would be missed or wrong; change d_h "
                "between runs, not during one",
                update->ntimestep, first[HGROWN], hmax);

@@ -44,6 +44,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 using namespace LAMMPS_NS;
 using namespace SPHGrid;
@@ -74,6 +75,7 @@ PairSPHGrid::PairSPHGrid(LAMMPS *lmp) : Pair(lmp)
   wallgroup_name = nullptr;
 
   mat = nullptr;
+  htype = htype_mean = nullptr;
   h_max = 0.0;
   binsize_set = 0.0;
   fix = nullptr;
@@ -93,6 +95,8 @@ PairSPHGrid::~PairSPHGrid()
     memory->destroy(setflag);
     memory->destroy(cutsq);
     delete[] mat;
+    delete[] htype;
+    delete[] htype_mean;
   }
   memory->sfree(pd);
   memory->destroy(wallsum);
@@ -114,6 +118,9 @@ void PairSPHGrid::allocate()
     for (int j = i; j <= n; j++) setflag[i][j] = 0;
   memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
   mat = new Material[n + 1];
+  htype = new double[n + 1];
+  htype_mean = new double[n + 1];
+  for (int i = 0; i <= n; i++) htype[i] = htype_mean[i] = 0.0;
 }
 
 /* ----------------------------------------------------------------------
@@ -340,20 +347,7 @@ void PairSPHGrid::init_style()
 
   fix->init_state(this);
 
-  // h_max over all ranks sizes the cut-off and the paper's cell
-  double *h = fix->h();
-  double hlocal[2] = {0.0, -BIG};    // max h, -min h
-  for (int i = 0; i < atom->nlocal; i++) {
-    hlocal[0] = MAX(hlocal[0], h[i]);
-    hlocal[1] = MAX(hlocal[1], -h[i]);
-  }
-  double hall[2];
-  MPI_Allreduce(hlocal, hall, 2, MPI_DOUBLE, MPI_MAX, world);
-  h_max = hall[0];
-  h_min = -hall[1];
-  if (!(h_max > 0.0))
-    error->all(FLERR, "pair sphgrid: no particle has a smoothing length > 0: create the particles "
-                      "before the run and give them h (fix sphgrid h keyword or set ... d_h)");
+  h_statistics();
 
   neighbor->add_request(this);
 
@@ -368,6 +362,12 @@ void PairSPHGrid::init_style()
   std::string how;
   if (neighbor->style == Neighbor::NSQ) {
     how = "brute-force search (neighbor nsq), no bins";
+  } else if (neighbor->style == Neighbor::MULTI) {
+    // LAMMPS bins each collection by its own cut-off (the per-type h below)
+    if (binsize_set > 0.0 && neighbor->binsizeflag && neighbor->binsize_user == binsize_set)
+      neighbor->binsizeflag = 0;
+    binsize_set = 0.0;
+    how = "neighbor multi: bins and stencils per collection, from the per-type cut-offs";
   } else if (bins_mode == BINS_PAPER && !user_bins) {
     const double bin = cutoff * (1.0 + eps_eff);
     neighbor->binsizeflag = 1;
@@ -385,13 +385,108 @@ void PairSPHGrid::init_style()
   if (comm->me == 0)
     utils::logmesg(lmp, "pair sphgrid: kernel {} ({}d), h_max {:.8g}, cut-off {:.8g}; {}\n",
                    kern.name(), kern.dim, h_max, cutoff, how);
+  if (neighbor->style != Neighbor::NSQ) warn_search_cost();
+}
+
+/* ----------------------------------------------------------------------
+   h over all ranks: h_max sizes the ghost cut-off and the paper's cell, the
+   largest h of each type sizes that type's pair cut-offs
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::h_statistics()
+{
+  const int ntypes = atom->ntypes;
+  const double *h = fix->h();
+  const int *type = atom->type;
+  // per type: max h, -min h (MPI_MAX); sum of h and count (MPI_SUM)
+  std::vector<double> ext(2 * (ntypes + 1), -BIG), sum(2 * (ntypes + 1), 0.0);
+  for (int i = 0; i < atom->nlocal; i++) {
+    const int t = type[i];
+    ext[2 * t] = MAX(ext[2 * t], h[i]);
+    ext[2 * t + 1] = MAX(ext[2 * t + 1], -h[i]);
+    sum[2 * t] += h[i];
+    sum[2 * t + 1] += 1.0;
+  }
+  std::vector<double> ext_all(ext.size()), sum_all(sum.size());
+  MPI_Allreduce(ext.data(), ext_all.data(), (int) ext.size(), MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(sum.data(), sum_all.data(), (int) sum.size(), MPI_DOUBLE, MPI_SUM, world);
+
+  h_max = 0.0;
+  h_min = BIG;
+  double hsum = 0.0, count = 0.0;
+  for (int t = 1; t <= ntypes; t++) {
+    if (sum_all[2 * t + 1] == 0.0) continue;
+    h_max = MAX(h_max, ext_all[2 * t]);
+    h_min = MIN(h_min, -ext_all[2 * t + 1]);
+    hsum += sum_all[2 * t];
+    count += sum_all[2 * t + 1];
+  }
+  if (!(h_max > 0.0))
+    error->all(FLERR, "pair sphgrid: no particle has a smoothing length > 0: create the particles "
+                      "before the run and give them h (fix sphgrid h keyword or set ... d_h)");
+  h_mean = hsum / count;
+  // a type without particles gets h_max, so that particles given that type
+  // later cannot miss pairs
+  for (int t = 1; t <= ntypes; t++) {
+    htype[t] = sum_all[2 * t + 1] > 0.0 ? ext_all[2 * t] : h_max;
+    htype_mean[t] = sum_all[2 * t + 1] > 0.0 ? sum_all[2 * t] / sum_all[2 * t + 1] : h_max;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   A neighbour search binned for h_max makes every particle scan the cells of
+   the largest h: about ((kappa h_max + skin) / (kappa h + skin))^d times the
+   candidates its own h needs. Warn when that factor exceeds 4 and name the
+   remedy: LAMMPS's neighbor multi bins each type by its own cut-off.
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::warn_search_cost()
+{
+  if (comm->me != 0) return;
+  const double kappa = kern.support(), skin = neighbor->skin;
+  const int d = domain->dimension;
+  auto factor = [&](double hbig, double htyp) {
+    return pow((kappa * hbig + skin) / (kappa * htyp + skin), d);
+  };
+  constexpr double WORTH_WARNING = 4.0;
+  int worst = 0;
+  double worst_factor = 0.0;
+  for (int t = 1; t <= atom->ntypes; t++) {
+    const double ft = factor(htype[t], htype_mean[t]);
+    if (ft > worst_factor) {
+      worst_factor = ft;
+      worst = t;
+    }
+  }
+  if (neighbor->style == Neighbor::MULTI) {
+    if (worst_factor > WORTH_WARNING)
+      error->warning(FLERR, "pair sphgrid: the smoothing lengths of type {} range up to {:.4g}, "
+                     "{:.3g} times their mean {:.4g}: neighbor multi bins a type by its largest h, "
+                     "so its particles scan about {:.3g} times the candidates they need. Give the "
+                     "large-h particles an atom type of their own",
+                     worst, htype[worst], htype[worst] / htype_mean[worst], htype_mean[worst],
+                     worst_factor);
+    return;
+  }
+  const double f = factor(h_max, h_mean);
+  if (f <= WORTH_WARNING) return;
+  error->warning(FLERR, "pair sphgrid: the largest smoothing length {:.4g} is {:.3g} times the mean "
+                 "{:.4g}: with neighbor bins sized for it every particle scans about {:.3g} times "
+                 "the candidates it needs (the grid degrades toward brute force). Remedy: {}use "
+                 "'neighbor {:.4g} multi', which bins each type by its own cut-off "
+                 "(doc/src/pair_sphgrid.rst)",
+                 h_max, h_max / h_mean, h_mean, f,
+                 worst_factor > WORTH_WARNING ? "give the large-h particles an atom type of their own and " : "",
+                 skin);
 }
 
 /* ---------------------------------------------------------------------- */
 
-double PairSPHGrid::init_one(int, int)
+double PairSPHGrid::init_one(int i, int j)
 {
-  return kern.support() * h_max;
+  // pairs interact within kappa hbar, hbar = (h_i + h_j) / 2 <= the mean of the
+  // two types' largest h
+  return kern.support() * 0.5 * (htype[i] + htype[j]);
 }
 
 /* ---------------------------------------------------------------------- */

@@ -53,6 +53,7 @@ class PairSPHGrid : public Pair {
   const SPHGrid::Material &material(int type) const { return mat[type]; }
   bool continuity() const { return density_mode == CONTINUITY_DENSITY; }
   double hmax() const { return h_max; }
+  double hmax_type(int type) const { return htype[type]; }
   bool uniform_h() const { return h_min == h_max; }
   int wall_groupbit() const { return wallbit; }
 
@@ -75,6 +76,9 @@ class PairSPHGrid : public Pair {
   SPHGrid::Material *mat;    // per type, 1..ntypes
   double h_max;              // largest h over all ranks when the lists were sized
   double h_min;              // smallest h: equal to h_max selects the uniform-h pair loop
+  double h_mean;             // mean h
+  double *htype;             // per type: largest h (sizes the pair cut-offs)
+  double *htype_mean;        // per type: mean h
   double binsize_set;        // bin size this style last gave neighbor (0: none)
 
   FixSPHGrid *fix;
@@ -100,6 +104,8 @@ class PairSPHGrid : public Pair {
   CommStage stage;
 
   void allocate();
+  void h_statistics();
+  void warn_search_cost();
   void grow(int);
   void prepare_particles(int n);
   void density_summation();

@@ -2,12 +2,16 @@
 4, the pairs pair sphgrid uses (counted by compute sphgrid/atom on the pair's
 own list with the same support test) equal an O(N^2) enumeration, for every
 search (the paper's grid, LAMMPS's default bins, a deck's binsize, brute-force
-nsq), with periodic boundaries, on SPHGRID_NP ranks."""
+nsq, neighbor multi), with periodic boundaries, on SPHGRID_NP ranks. A single
+particle with 20x the others' h: the grid warns of the cost, and neighbor multi
+with that particle in a type of its own finds the same pairs, quietly."""
 
 import numpy as np
 import pytest
 
 from conftest import NP, PLUGIN, brute_force_pairs, read_dump, run_lmp
+
+EPS = np.finfo(float).eps
 
 H0 = 1.0e-3
 SEARCHES = {
@@ -15,6 +19,7 @@ SEARCHES = {
     "lammps-bins": ("bins lammps", "bin", ""),
     "deck-binsize": ("", "bin", f"neigh_modify binsize {1.7 * H0}"),
     "nsq": ("", "nsq", ""),
+    "multi": ("", "multi", ""),
 }
 
 
@@ -65,5 +70,69 @@ def test_pairs_equal_brute_force(dim, kernel, search, tmp_path):
     np.testing.assert_allclose(d["c_s[2]"], wsum, rtol=1e-12)
     expected_log = {"paper": "the paper's grid: bins of side kappa h_max (1 + eps)",
                     "lammps-bins": "LAMMPS's default bins", "deck-binsize": "set by neigh_modify binsize",
-                    "nsq": "brute-force search (neighbor nsq)"}[search]
+                    "nsq": "brute-force search (neighbor nsq)",
+                    "multi": "neighbor multi: bins and stencils per collection"}[search]
     assert expected_log in r.out
+
+
+def outlier_deck(search, same_type=False, n=40, big=12.0):
+    """A periodic n x n lattice (spacing H0, h = 1.5 H0) with one particle of
+    h = big * 1.5 H0 in the middle, in type 2 unless same_type; the forces and
+    drho of the first step, dumped at step 0. The big particle's support,
+    (big + 1) * 1.5 H0, stays inside half the box."""
+    mid = n * (n // 2) + n // 2 + 1
+    return f"""
+units si
+dimension 2
+atom_style atomic
+atom_modify map array
+boundary p p p
+lattice sq {H0}
+region box block 0 {n} 0 {n} -0.5 0.5
+create_box 2 box
+create_atoms 1 box
+{"" if same_type else f"set atom {mid} type 2"}
+mass * 1.0e-3
+velocity all create 1.0e14 4321 dist gaussian
+plugin load {PLUGIN}
+pair_style sphgrid wendland/c2
+pair_coeff * * tait 1000.0 10.0 7.0 mu 1.0e-3
+neighbor {0.3 * H0} {search}
+neigh_modify one 4000
+fix sph all sphgrid h {1.5 * H0}
+set atom {mid} d_h {big * 1.5 * H0}
+fix 2d all enforce2d
+dump d all custom 1 f.dump id fx fy d_drho
+dump_modify d format float %.17g sort id
+run 0
+"""
+
+
+def test_large_h_outlier_warns_and_neighbor_multi_is_the_remedy(tmp_path):
+    big = 12.0
+    runs = {s: run_lmp(outlier_deck(s, big=big), tmp_path / s).ok() for s in ("bin", "multi", "nsq")}
+    # the grid sized for h_max: each particle scans ((2 h_max + skin) / (2 h_mean + skin))^2
+    # ~ 120 times its candidates; the warning says so and names the remedy
+    warn = [ln for ln in runs["bin"].out.splitlines() if ln.startswith("WARNING: pair sphgrid: the largest")]
+    assert warn and "multi" in warn[0], runs["bin"].out[-3000:]
+    factor = float(warn[0].split("scans about ")[1].split()[0])
+    expected = ((2 * 1.5 * big + 0.3) / (2 * 1.5 * (1 + (big - 1) / 1600) + 0.3)) ** 2
+    assert abs(factor - expected) < 0.01 * expected
+    assert "WARNING" not in runs["multi"].out and "WARNING" not in runs["nsq"].out
+    # per-type cut-offs: type 1 pairs are searched within 2 * 1.5 H0 + skin only
+    nb = {s: int(r.out.split("Total # of neighbors =")[1].split()[0]) for s, r in runs.items()}
+    assert nb["multi"] == nb["bin"] == nb["nsq"]
+    # the same pairs summed in another order: the big particle sums ~1600 terms,
+    # round-off below n_terms * eps * max|term| <= 1600 * eps * (sum of |f|)
+    d = {s: read_dump(tmp_path / s / "f.dump") for s in runs}
+    for k in ("fx", "fy", "d_drho"):
+        scale = np.abs(d["nsq"][k]).sum()
+        for s in ("bin", "multi"):
+            np.testing.assert_allclose(d[s][k], d["nsq"][k], rtol=0, atol=1600 * EPS * scale, err_msg=f"{s} {k}")
+
+
+def test_neighbor_multi_warns_when_one_type_holds_both_sizes(tmp_path):
+    # h up to 5x the rest in one type: that type's cut-offs follow its largest h
+    r = run_lmp(outlier_deck("multi", same_type=True, big=5.0), tmp_path).ok()
+    assert "WARNING: pair sphgrid: the smoothing lengths of type 1 range up to" in r.out
+    assert "atom type of their own" in r.out

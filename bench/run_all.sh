@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Rerun every benchmark of bench/ and rewrite bench/results/ (JSON, Markdown,
+# PNG). Benchmarks are not tests: run them on a quiet machine. About 40
+# minutes on 2 cores.
+#   bench/run_all.sh            (or: make bench)
+set -euo pipefail
+cd "$(dirname "$0")"
+py=../.venv/bin/python
+run() { echo "== bench/$*"; "$py" "$@"; }
+run terms.py
+run grid.py
+run scaling.py --dim 2
+run scaling.py --dim 3
+run speed.py --dim 2
+run speed.py --dim 3 --n 16 24 32
+run rheo.py
+run throughput.py --perf
+run mpi.py
+run balance.py
+run memory.py
