@@ -68,3 +68,9 @@ if(SPHGRID_TESTS)
   enable_testing()
   add_subdirectory(unittest)
 endif()
+
+# bench/floor: the memory and compute floors of a pair loop on this machine
+# (a benchmark, not built by default: cmake --build build --target sphgrid_pairloop_floor)
+add_executable(sphgrid_pairloop_floor EXCLUDE_FROM_ALL bench/floor/pairloop_floor.cpp)
+target_include_directories(sphgrid_pairloop_floor PRIVATE ${SPHGRID_DIR})
+target_compile_options(sphgrid_pairloop_floor PRIVATE -fno-math-errno -fopenmp-simd -march=native)

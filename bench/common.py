@@ -37,7 +37,8 @@ def run_lmp(deck, variables, np_=1, cwd=None, timeout=3600):
     for k, v in variables.items():
         cmd += ["-var", k, str(v)]
     if np_ > 1:
-        cmd = ["mpirun", "-np", str(np_), "--allow-run-as-root", "--oversubscribe", "--bind-to", "core"] + cmd
+        bind = "core" if np_ <= (os.cpu_count() or 1) else "none"    # oversubscribed ranks cannot have a core each
+        cmd = ["mpirun", "-np", str(np_), "--allow-run-as-root", "--oversubscribe", "--bind-to", bind] + cmd
     t0 = time.time()
     p = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=timeout,
                        env=dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",

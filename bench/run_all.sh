@@ -15,6 +15,7 @@ run speed.py --dim 2
 run speed.py --dim 3 --n 16 24 32
 run rheo.py
 run throughput.py --perf
+run floor.py
 run mpi.py
 run balance.py
 run memory.py

@@ -44,11 +44,13 @@ def main():
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--perf", action="store_true")
     a = ap.parse_args()
-    v = {"n": a.n, "dim": 3, "steps": a.steps, "count": "yes"}
+    v = {"n": a.n, "dim": 3, "steps": a.steps}
     res = common.alternate({"run": lambda: common.run_lmp(common.HERE / "in.speed.sphgrid", v)}, a.rounds,
                            log=lambda s: print(s, flush=True))["run"]
     r0 = res[0]
-    pairs = r0["thermo"][-1]["c_pairs"] / 2.0      # compute sphgrid/atom counts each pair at both particles
+    # the pairs at the end of the same run, counted by compute sphgrid/atom (each pair at both particles)
+    counted = common.run_lmp(common.HERE / "in.speed.sphgrid", dict(v, count="yes"))
+    pairs = counted["thermo"][-1]["c_pairs"] / 2.0
     pair_time = common.median(res, "pair") / a.steps
     loop_time = common.median(res, "loop") / a.steps
     row = {"atoms": r0["atoms"], "steps": a.steps, "pairs_in_support": pairs, "candidates": r0.get("neighbors"),

@@ -354,15 +354,20 @@ void FixSPHGrid::check_state()
   const double hmax = pair->hmax();
   const bool uniform = pair->uniform_h();
 
-  enum { NONFINITE, DENSITY, HGROWN, NCHECK };
-  int local[NCHECK] = {0, 0, 0};
-  tagint who[NCHECK] = {0, 0, 0};
+  enum { NONFINITE, DENSITY, HGROWN, INWALL, NCHECK };
+  int local[NCHECK] = {0, 0, 0, 0};
+  tagint who[NCHECK] = {0, 0, 0, 0};
+  const int wallbit = pair->wall_groupbit();
   for (int i = 0; i < nlocal; i++) {
     if (hh[i] > pair->hmax_type(type[i]) || !(hh[i] > 0.0) || (uniform && hh[i] != hmax)) {
       local[HGROWN] = 1;
       who[HGROWN] = atom->tag[i];
     }
     if (!(mask[i] & groupbit)) continue;
+    if (wallbit && !(mask[i] & wallbit) && pair->wall_colour(i) > PairSPHGrid::WALL_INSIDE) {
+      local[INWALL] = 1;
+      who[INWALL] = atom->tag[i];
+    }
     if (!std::isfinite(x[i][0] + x[i][1] + x[i][2] + v[i][0] + v[i][1] + v[i][2] + r[i])) {
       local[NONFINITE] = 1;
       who[NONFINITE] = atom->tag[i];
@@ -376,7 +381,7 @@ void FixSPHGrid::check_state()
   }
   int any[NCHECK];
   MPI_Allreduce(local, any, NCHECK, MPI_INT, MPI_MAX, world);
-  if (!(any[0] || any[1] || any[2])) return;
+  if (!(any[NONFINITE] || any[DENSITY] || any[HGROWN] || any[INWALL])) return;
 
   tagint first[NCHECK];
   MPI_Allreduce(who, first, NCHECK, MPI_LMP_TAGINT, MPI_MAX, world);
@@ -388,6 +393,14 @@ void FixSPHGrid::check_state()
                "or no longer the h all particles shared): pairs would be missed or wrong; change d_h "
                "between runs, not during one",
                update->ntimestep, first[HGROWN], hmax);
+  if (any[INWALL])
+    error->all(FLERR,
+               "fix sphgrid: at step {} atom {} is inside the wall (its kernel is more than {:.0f} % "
+               "wall particles): it went through the wall. Time step {:.6g}; limits cfl {:.6g}, "
+               "viscous {:.6g}, force {:.6g} (Morris et al. 1997): lower the timestep or use adaptive "
+               "yes, raise c0, or make the wall thicker than the support",
+               update->ntimestep, first[INWALL], 100.0 * PairSPHGrid::WALL_INSIDE, update->dt, lim.cfl,
+               lim.viscous, lim.force);
   if (any[NONFINITE])
     error->all(FLERR,
                "fix sphgrid: at step {} atom {} has a position, velocity or density that is not a "

@@ -665,6 +665,16 @@ template <int DIM, class SHAPE> void PairSPHGrid::eval_density()
    (eq. 22-23: 2 v_w - sum_f v_f W_wf / sum_f W_wf for no-slip)
 ------------------------------------------------------------------------- */
 
+/* ----------------------------------------------------------------------
+   Adami wall state: per wall particle, the sums over its fluid neighbours
+   (Adami et al. 2012, eq. 27-28) give its pressure, density and velocity.
+   Per fluid particle the same pass sums the wall colour
+     c_w = sum_w (m_w / rho0_w) W_fw,
+   the wall's volume fraction within its kernel (Shepard): at most 1/2 at a
+   flat wall, 3/4 at a right-angled corner in 2d and 7/8 in 3d; above
+   WALL_INSIDE the particle lies inside the wall (fix sphgrid checks it).
+------------------------------------------------------------------------- */
+
 void PairSPHGrid::wall_state()
 {
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
@@ -723,6 +733,8 @@ template <int DIM, class SHAPE> void PairSPHGrid::eval_wall()
   double **x = atom->x, **v = atom->v;
   const int *mask = atom->mask;
   const double *rho = fix->rho(), *p = fix->pressure(), *h = fix->h();
+  const double *rmass = atom->rmass, *mass = atom->mass;
+  const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
 
@@ -737,21 +749,16 @@ template <int DIM, class SHAPE> void PairSPHGrid::eval_wall()
       const int j = jlist[jj] & NEIGHMASK;
       const bool wj = mask[j] & wallbit;
       if (wi == wj) continue;    // only wall-fluid pairs
-      int w, fl;
-      if (wi) {
-        w = i;
-        fl = j;
-      } else {
-        if (!(newton_pair || j < nlocal)) continue;
-        w = j;
-        fl = i;
-      }
+      const int w = wi ? i : j, fl = wi ? j : i;
       const double dx = x[w][0] - x[fl][0], dy = x[w][1] - x[fl][1], dz = x[w][2] - x[fl][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       const double hbar = 0.5 * (h[i] + h[j]);
       const double supp = kappa * hbar;
       if (rsq >= supp * supp) continue;
       const double W = KE::w(sqrt(rsq), 1.0 / hbar);
+      // the fluid particle's wall colour, sum_w V_w W_fw (column 0 of a fluid particle)
+      if (newton_pair || fl < nlocal) wallsum[fl][0] += (rmass ? rmass[w] : mass[type[w]]) / mat[type[w]].rho0 * W;
+      if (!(newton_pair || w < nlocal)) continue;
       double *s = wallsum[w];
       s[0] += W;
       s[1] += p[fl] * W;

@@ -56,6 +56,11 @@ class PairSPHGrid : public Pair {
   double hmax_type(int type) const { return htype[type]; }
   bool uniform_h() const { return h_min == h_max; }
   int wall_groupbit() const { return wallbit; }
+  // the wall colour of fluid particle i of the last force evaluation (walls only)
+  double wall_colour(int i) const { return wallsum ? wallsum[i][0] : 0.0; }
+  // a fluid particle whose wall colour exceeds this lies inside the wall, beyond
+  // the 7/8 of a 3d corner plus the few per cent of a lattice's kernel sum
+  static constexpr double WALL_INSIDE = 0.9;
 
  protected:
   enum { CONTINUITY_DENSITY, SUMMATION_DENSITY };

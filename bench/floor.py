@@ -1,0 +1,55 @@
+"""Benchmark: what bounds the pair loop. Builds and runs
+bench/floor/pairloop_floor.cpp (the memory floor: moving the 10 doubles the
+force loop reads of each j and updating f[j] and drho[j], with gathers or
+scalar loads; the compute floor: the pair's arithmetic on contiguous data)
+on the 3D speed deck's neighbour pattern, and sets them next to the
+measured throughput of pair sphgrid (bench/results/throughput.json, from
+bench/throughput.py).
+
+    .venv/bin/python bench/floor.py [--n 32]
+
+Writes bench/results/floor.json and .md.
+"""
+
+import argparse
+import json
+import subprocess
+
+import common
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--n", type=int, default=32)
+    ap.add_argument("--reps", type=int, default=20)
+    a = ap.parse_args()
+    build = common.HERE.parent / "build"
+    subprocess.run(["cmake", "--build", str(build), "--target", "sphgrid_pairloop_floor"], check=True,
+                   stdout=subprocess.DEVNULL)
+    out = subprocess.run([str(build / "sphgrid_pairloop_floor"), str(a.n), str(a.reps)], check=True,
+                         stdout=subprocess.PIPE, text=True).stdout
+    fl = json.loads(out)
+    thr = json.loads((common.RESULTS / "throughput.json").read_text())["row"]
+    best_memory = max(fl["memory_floor_aos_pairs_per_s"], fl["memory_floor_soa_pairs_per_s"],
+                      fl["memory_floor_aos_scalar_pairs_per_s"])
+    bound = min(best_memory, fl["compute_floor_pairs_per_s"])
+    md = ["# What bounds the pair loop (3D, 1 core)", "",
+          f"bench/floor.py: bench/floor/pairloop_floor.cpp on {fl['particles']} particles of the 3D speed deck's "
+          f"lattice, {fl['candidates']} list candidates, {fl['pairs_inside']} pairs inside the support; best of "
+          f"{a.reps} repetitions. Pairs per second count the pairs inside the support.", "",
+          "| loop | pairs per second |", "|---|---|",
+          f"| memory floor: gathers of the 128-byte records (omp simd) | {fl['memory_floor_aos_pairs_per_s']:.3g} |",
+          f"| memory floor: gathers from separate arrays (omp simd) | {fl['memory_floor_soa_pairs_per_s']:.3g} |",
+          f"| memory floor: scalar loads of the records | {fl['memory_floor_aos_scalar_pairs_per_s']:.3g} |",
+          f"| compute floor: the pair's arithmetic, contiguous data (omp simd) | "
+          f"{fl['compute_floor_pairs_per_s']:.3g} |",
+          f"| machine limit for this loop: the lower of the best memory and the compute floor | {bound:.3g} |",
+          f"| pair sphgrid, measured (bench/throughput.py, Pair time) | {thr['pairs_per_s']:.3g} |", "",
+          f"The force loop runs at {100 * thr['pairs_per_s'] / bound:.0f} % of the lower floor."]
+    common.save("floor", {"benchmark": "floor", "floor": fl, "measured_pairs_per_s": thr["pairs_per_s"],
+                          "bound_pairs_per_s": bound}, "\n".join(md) + "\n")
+    print("\n".join(md))
+
+
+if __name__ == "__main__":
+    main()
