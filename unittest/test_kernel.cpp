@@ -1,4 +1,5 @@
-// Unit tests of the one kernel implementation (sphgrid_kernel.h), in 2D and 3D.
+// Unit tests of the one kernel implementation (sphgrid_kernel.h), in 2D and 3D,
+// and of the material's equation of state (sphgrid_material.h).
 //
 // Tolerances: every kernel is a piecewise polynomial in q with breaks at
 // integers, so Gauss-Legendre quadrature with 8 nodes per unit interval
@@ -9,6 +10,7 @@
 // gradient scale, so 1e-7 of max|dW/dr| leaves a 100x margin.
 
 #include "sphgrid_kernel.h"
+#include "sphgrid_material.h"
 
 #include <gtest/gtest.h>
 
@@ -178,3 +180,33 @@ TEST_P(KernelTest, PairSymmetry)
 }
 
 INSTANTIATE_TEST_SUITE_P(AllKernels, KernelTest, testing::ValuesIn(all_cases()), case_name);
+
+// ---------------------------------------------------------------------------
+// Material: the Tait pressure's whole-number power by repeated squaring equals
+// pow to round-off: at most ceil(log2 gamma) + popcount(gamma) - 1 <= 7
+// roundings of eps/2 each for gamma <= 16, so 8 eps relative.
+
+TEST(Material, WholeGammaPowerEqualsPow)
+{
+  const double eps = std::numeric_limits<double>::epsilon();
+  for (int g = 1; g <= 16; g++) {
+    Material m;
+    m.eos = Material::TAIT;
+    m.rho0 = 1000.0;
+    m.c0 = 10.0;
+    m.gamma = g;
+    m.finish();
+    ASSERT_EQ(m.igamma, g);
+    for (double x = 0.5; x <= 1.5; x += 0.0137)
+      EXPECT_NEAR(m.gamma_power(x), std::pow(x, g), 8 * eps * std::pow(x, g)) << "gamma " << g << " x " << x;
+  }
+  Material m;
+  m.eos = Material::TAIT;
+  m.rho0 = 1000.0;
+  m.c0 = 10.0;
+  m.gamma = 7.5;    // not a whole number: pow
+  m.finish();
+  EXPECT_EQ(m.igamma, 0);
+  EXPECT_EQ(m.gamma_power(1.1), std::pow(1.1, 7.5));
+  EXPECT_DOUBLE_EQ(m.pressure(1000.0), 0.0);
+}

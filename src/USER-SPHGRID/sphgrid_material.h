@@ -27,13 +27,31 @@ namespace SPHGrid {
     double pb = 0.0;       // background pressure
     double mu = 0.0;       // dynamic viscosity
     double B = 0.0;        // Tait stiffness c0^2 rho0 / gamma (derived)
+    int igamma = 0;        // gamma when it is a whole number 1..16 (derived), else 0
 
     bool is_set() const { return eos != NONE; }
-    void finish() { B = (eos == TAIT) ? c0 * c0 * rho0 / gamma : c0 * c0; }
+    void finish()
+    {
+      B = (eos == TAIT) ? c0 * c0 * rho0 / gamma : c0 * c0;
+      igamma = (gamma >= 1.0 && gamma <= 16.0 && gamma == std::floor(gamma)) ? (int) gamma : 0;
+    }
+
+    // x^gamma: by repeated squaring for a whole gamma (the usual 7: four
+    // multiplications, exact to round-off), else pow
+    double gamma_power(double x) const
+    {
+      if (!igamma) return std::pow(x, gamma);
+      double r = 1.0, b = x;
+      for (int e = igamma; e; e >>= 1) {
+        if (e & 1) r *= b;
+        b *= b;
+      }
+      return r;
+    }
 
     double pressure(double rho) const
     {
-      if (eos == TAIT) return B * (std::pow(rho / rho0, gamma) - 1.0) + pb;
+      if (eos == TAIT) return B * (gamma_power(rho / rho0) - 1.0) + pb;
       return B * (rho - rho0) + pb;
     }
     double sound_speed(double rho) const
