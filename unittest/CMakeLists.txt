@@ -2,7 +2,7 @@
 #   (a) GoogleTest unit tests of the kernels (no LAMMPS needed),
 #   (b) LAMMPS-driven tests with the plugin loaded (pytest, the `lammps` module and `lmp`),
 #   (c) pytest of the Python package in python/,
-#   (d) the tests of parallel code again under mpirun -np 2 and -np 4.
+#   (d) the tests of parallel code again under mpirun -np 2, 3 and 4.
 # Labels: unit, lammps, python, mpi.
 
 find_package(GTest REQUIRED)
@@ -41,7 +41,7 @@ set(PYTEST ${SPHGRID_PYTHON} -m pytest -q -p no:cacheprovider)
 add_test(NAME lammps COMMAND ${PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/lammps)
 set_tests_properties(lammps PROPERTIES LABELS lammps ENVIRONMENT "${SPHGRID_TEST_ENV};SPHGRID_NP=1")
 
-foreach(np 2 4)
+foreach(np 2 3 4)
   add_test(NAME lammps_mpi_np${np} COMMAND ${PYTEST} -m mpi ${CMAKE_CURRENT_SOURCE_DIR}/lammps)
   set_tests_properties(lammps_mpi_np${np} PROPERTIES LABELS "lammps;mpi"
     ENVIRONMENT "${SPHGRID_TEST_ENV};SPHGRID_NP=${np}")

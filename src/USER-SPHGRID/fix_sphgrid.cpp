@@ -24,6 +24,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "fix_property_atom.h"
 #include "force.h"
@@ -68,6 +69,7 @@ FixSPHGrid::FixSPHGrid(LAMMPS *lmp, int narg, char **arg) :
   last = {BIG, BIG, BIG};
   laststep = -1;
   first_step_checked = false;
+  density_step = -1;
   index_rho = index_drho = index_p = index_h = -1;
 
   auto positive = [&](int iarg, const char *kw) {
@@ -230,7 +232,8 @@ void FixSPHGrid::init_state(PairSPHGrid *p)
       if (h_default > 0.0) hh[i] = h_default;
       else nlocal_unset++;
     }
-    if (!(hh[i] >= 0.0)) {
+    // h^-(d+2) scales the kernel gradient: it must be a finite number too
+    if (!(hh[i] >= 0.0) || (hh[i] > 0.0 && !std::isfinite(1.0 / std::pow(hh[i], domain->dimension + 2)))) {
       bad_h++;
       if (!first_bad) first_bad = atom->tag[i];
     }
@@ -248,7 +251,7 @@ void FixSPHGrid::init_state(PairSPHGrid *p)
     tagint t = 0;
     MPI_Allreduce(&first_bad, &t, 1, MPI_LMP_TAGINT, MPI_MAX, world);
     error->all(FLERR, "fix sphgrid: {} particles have a smoothing length h <= 0 or not a number "
-               "(atom {} among them): h must be > 0", all[1], t);
+               "(atom {} among them), or so small that h^-(d+2) overflows: h must be > 0", all[1], t);
   }
   if (all[2])
     error->all(FLERR, "fix sphgrid: {} particles have a density <= 0 or not a number: set d_rho "
@@ -287,6 +290,28 @@ void FixSPHGrid::warn_if_above_limits(const char *when)
 void FixSPHGrid::initial_integrate(int)
 {
   half_step(true);
+  density_step = update->ntimestep;
+}
+
+/* ----------------------------------------------------------------------
+   rho^{n+1} = rho^n + dt drho/dt, with the rate pair sphgrid just computed
+   at x^{n+1/2} from v^{n+1/2}: called by the pair between its continuity
+   pass and its forces, once per step (not at set-up, when no step is taken).
+   With the kicks of v this is the leapfrog of (v, rho): a sound wave keeps
+   its amplitude for omega dt < 2 (Hairer, Lubich & Wanner 2003, Acta Numer.
+   12, 399), where kicking rho with the rate of the last force pass is the
+   forward Euler step for it and grows every mode at any dt.
+------------------------------------------------------------------------- */
+
+void FixSPHGrid::advance_density()
+{
+  if (update->setupflag || density_step != update->ntimestep) return;
+  density_step = -1;
+  double *r = rho();
+  const double *dr = drho();
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mask[i] & groupbit) r[i] += dtv * dr[i];
 }
 
 void FixSPHGrid::final_integrate()
@@ -295,8 +320,8 @@ void FixSPHGrid::final_integrate()
 }
 
 /* ----------------------------------------------------------------------
-   half a kick of v and rho (continuity density), then with drift the
-   drift of x by a whole step
+   half a kick of v, then with drift the drift of x by a whole step
+   (rho: advance_density)
 ------------------------------------------------------------------------- */
 
 void FixSPHGrid::half_step(bool drift)
@@ -304,11 +329,7 @@ void FixSPHGrid::half_step(bool drift)
   double **x = atom->x, **v = atom->v, **f = atom->f;
   const double *rmass = atom->rmass, *mass = atom->mass;
   const int *type = atom->type, *mask = atom->mask;
-  double *r = rho();
-  const double *dr = drho();
   const int nlocal = atom->nlocal;
-  const bool cont = pair->continuity();
-  const double dth = 0.5 * update->dt;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -316,7 +337,6 @@ void FixSPHGrid::half_step(bool drift)
     v[i][0] += dtfm * f[i][0];
     v[i][1] += dtfm * f[i][1];
     v[i][2] += dtfm * f[i][2];
-    if (cont) r[i] += dth * dr[i];
     if (drift) {
       x[i][0] += dtv * v[i][0];
       x[i][1] += dtv * v[i][1];
@@ -465,7 +485,7 @@ void FixSPHGrid::set_timestep(double dt)
 {
   if (!(dt < BIG)) return;    // nothing limits the step (no moving, viscous or forced atom)
   dt = MIN(dt, dtmax);
-  if (dt < dtmin)
+  if (!(dt > 0.0) || dt < dtmin)
     error->all(FLERR, "fix sphgrid: the adaptive time step {:.6g} fell below dtmin {:.6g} at step "
                "{} ({} limit)", dt, dtmin, update->ntimestep, last.which());
   if (dt == update->dt) return;

@@ -37,6 +37,8 @@ class FixSPHGrid : public Fix {
   // called by pair sphgrid before it sizes its cut-off: give h and rho to
   // atoms that have none yet, and check that every h is positive
   void init_state(PairSPHGrid *);
+  // continuity density: rho += dt drho, between pair sphgrid's rate and force passes
+  void advance_density();
 
   // per-atom state, re-fetched by every user (the arrays move when atoms grow)
   double *rho() const;
@@ -65,6 +67,7 @@ class FixSPHGrid : public Fix {
   Limits last;
   bigint laststep;
   bool first_step_checked;
+  bigint density_step;    // the step whose density advance is due, or -1
 
   void warn_if_above_limits(const char *);
 

@@ -19,8 +19,10 @@
      default eta = 0.01 keeps r = 0 finite at a ~0.01 % bias;
    - Monaghan artificial viscosity (Monaghan 1992, eq. 4.1-4.2);
    - density by the continuity equation
-       drho_i/dt = sum_j m_j v_ij . grad_i W_ij   (Monaghan 1992, eq. 2.12)
-     or by summation rho_i = sum_j m_j W_ij (Monaghan 1992, eq. 2.7);
+       drho_i/dt = sum_j m_j v_ij . grad_i W_ij   (Monaghan 1992, eq. 2.12),
+     in a pass of its own before the forces, so that fix sphgrid advances
+     rho with x and the forces see rho^{n+1} (the leapfrog of v and rho), or
+     by summation rho_i = sum_j m_j W_ij (Monaghan 1992, eq. 2.7);
    - the generalized wall boundary of Adami, Hu & Adams, J. Comput. Phys.
      231 (2012) 7057, eq. 22-23 and 27-28.
    Each optional term is a template bit of the pair loop: a term a deck does
@@ -294,6 +296,11 @@ void PairSPHGrid::coeff(int narg, char **arg)
     error->all(FLERR, "pair_coeff {} {}: dynamic viscosity mu = {} must be >= 0", arg[0], arg[1],
                m.mu);
   m.finish();
+  if (!(std::isfinite(m.B) && m.B > 0.0 && std::isfinite(m.c0 * m.c0 * m.rho0)))
+    error->all(FLERR, "pair_coeff {} {}: rho0 = {} and c0 = {} give the stiffness c0^2 rho0{} = {}, "
+               "which is not a positive number in double precision: give rho0 and c0 in the deck's "
+               "units at physical sizes", arg[0], arg[1], m.rho0, m.c0,
+               m.eos == Material::TAIT ? " / gamma" : "", m.B);
 
   for (int i = ilo; i <= ihi; i++) {
     mat[i] = m;
@@ -517,14 +524,19 @@ void PairSPHGrid::compute(int eflag, int vflag)
     grow(nall);
   }
 
-  // ghost densities: the fix advanced the owned ones
+  prepare_particles(nall);
+
+  // rho^{n+1}: by summation, or the continuity rate at this step's midpoint,
+  // which fix sphgrid adds to rho (rho^{n+1} = rho^n + dt drho/dt); then the
+  // ghosts' densities
   if (density_mode == SUMMATION_DENSITY) density_summation();
   else {
-    stage = COMM_RHO;
-    comm->forward_comm(this, 1);
+    density_rate();
+    fix->advance_density();
   }
-
-  prepare_particles(nall);
+  stage = COMM_RHO;
+  comm->forward_comm(this, 1);
+  prepare_state(nall);
   if (wall_mode != NO_WALL) wall_state();
   forces();
 
@@ -541,15 +553,11 @@ void PairSPHGrid::prepare_particles(int n)
   const double *rmass = atom->rmass;
   const double *mass = atom->mass;
   double **x = atom->x, **v = atom->v;
-  const double *rho = fix->rho(), *h = fix->h();
-  double *p = fix->pressure();
-  const bool av = av_alpha > 0.0 || av_beta > 0.0;
+  const double *h = fix->h();
   const int *mask = atom->mask;
   for (int i = 0; i < n; i++) {
     const Material &m = mat[type[i]];
     Particle &q = pd[i];
-    const double r = rho[i];
-    p[i] = m.pressure(r);
     q.x[0] = x[i][0];
     q.x[1] = x[i][1];
     q.x[2] = x[i][2];
@@ -558,14 +566,29 @@ void PairSPHGrid::prepare_particles(int n)
     q.v[1] = v[i][1];
     q.v[2] = v[i][2];
     q.m = rmass ? rmass[i] : mass[type[i]];
-    q.rhoinv = 1.0 / r;
-    q.prho2 = p[i] * q.rhoinv * q.rhoinv;
     q.mu = m.mu;
-    q.c = av ? m.sound_speed(r) : 0.0;
     q.vv[0] = q.v[0];
     q.vv[1] = q.v[1];
     q.vv[2] = q.v[2];
     q.wall = (wallbit && (mask[i] & wallbit)) ? 1.0 : 0.0;
+  }
+}
+
+// the pressure and what the force loop reads of the density, from rho^{n+1}
+void PairSPHGrid::prepare_state(int n)
+{
+  const int *type = atom->type;
+  const double *rho = fix->rho();
+  double *p = fix->pressure();
+  const bool av = av_alpha > 0.0 || av_beta > 0.0;
+  for (int i = 0; i < n; i++) {
+    const Material &m = mat[type[i]];
+    Particle &q = pd[i];
+    const double r = rho[i];
+    p[i] = m.pressure(r);
+    q.rhoinv = 1.0 / r;
+    q.prho2 = p[i] * q.rhoinv * q.rhoinv;
+    q.c = av ? m.sound_speed(r) : 0.0;
   }
 }
 
@@ -577,6 +600,10 @@ namespace LAMMPS_NS {
 struct DensityCall {
   PairSPHGrid *p;
   template <int DIM, class S> void operator()() { p->eval_density<DIM, S>(); }
+};
+struct RateCall {
+  PairSPHGrid *p;
+  template <int DIM, class S> void operator()() { p->call_rate<DIM, S>(); }
 };
 struct WallCall {
   PairSPHGrid *p;
@@ -591,6 +618,15 @@ struct ForceCall {
   }
 };
 }    // namespace LAMMPS_NS
+
+template <int DIM, class SHAPE> void PairSPHGrid::call_rate()
+{
+  const bool walls = wall_mode != NO_WALL, varh = h_min != h_max;
+  if (walls && varh) eval_rate<DIM, SHAPE, WALL | VARIABLE_H>();
+  else if (walls) eval_rate<DIM, SHAPE, WALL>();
+  else if (varh) eval_rate<DIM, SHAPE, VARIABLE_H>();
+  else eval_rate<DIM, SHAPE, 0>();
+}
 
 template <int DIM, class SHAPE, int... T>
 void PairSPHGrid::call_forces(int terms, std::integer_sequence<int, T...>)
@@ -612,8 +648,79 @@ void PairSPHGrid::density_summation()
     stage = COMM_RHO;
     comm->reverse_comm(this, 1);
   }
-  stage = COMM_RHO;
-  comm->forward_comm(this, 1);
+}
+
+/* ----------------------------------------------------------------------
+   continuity: drho_i/dt = sum_j m_j v_ij . grad_i W_ij (Monaghan 1992,
+   eq. 2.12) with v = v^{n+1/2} and the kernel at the step's midpoint
+   x^{n+1/2} = x^{n+1} - dt/2 v^{n+1/2}, so that rho^{n+1} = rho^n + dt drho/dt
+   is the midpoint rule (second order). Leapfrog with the velocity kicks, it
+   keeps sound waves at constant amplitude for omega dt < 2; the same rate
+   from the previous step's velocities, in the force pass, grows every mode
+   by sqrt(1 + (omega dt)^2) per step.
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::density_rate()
+{
+  double *drho = fix->drho();
+  const int nall = atom->nlocal + atom->nghost;
+  for (int i = 0; i < nall; i++) drho[i] = 0.0;
+  RateCall call{this};
+  kern.dispatch(call);
+  if (force->newton_pair) {
+    stage = COMM_DRHO;
+    comm->reverse_comm(this, 1);
+  }
+}
+
+template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
+{
+  using KE = KernelEval<DIM, SHAPE>;
+  constexpr bool WALLS = TERMS & WALL;
+  constexpr bool VARH = TERMS & VARIABLE_H;
+  const double kappa = SHAPE::kappa;
+  double *const drho = fix->drho();
+  const Particle *const P = pd;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  // at set-up no step is taken: the rate at the current positions
+  const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
+  const double hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist, *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const Particle &pi = P[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    double drhoi = 0.0;
+    // the j of one i are distinct, so the updates of drho[j] do not conflict
+#pragma omp simd reduction(+ : drhoi)
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const Particle &pj = P[j];
+      const double vx = pi.v[0] - pj.v[0], vy = pi.v[1] - pj.v[1], vz = pi.v[2] - pj.v[2];
+      const double dx = pi.x[0] - pj.x[0] - half_dt * vx, dy = pi.x[1] - pj.x[1] - half_dt * vy,
+                   dz = pi.x[2] - pj.x[2] - half_dt * vz;
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      double hinv = hinv_u, suppsq = suppsq_u;
+      if (VARH) {
+        const double hbar = 0.5 * (pi.h + pj.h);
+        hinv = 1.0 / hbar;
+        suppsq = kappa * kappa * hbar * hbar;
+      }
+      bool inside = rsq < suppsq;
+      if (WALLS) inside = inside && !(pi.wall != 0.0 && pj.wall != 0.0);
+      const double F = inside ? KE::gradient_factor(sqrt(rsq), hinv) : 0.0;
+      const double dv = (vx * dx + vy * dy + vz * dz) * F;
+      drhoi += pj.m * dv;
+      // with newton off, a ghost j's share is computed by its owner
+      drho[j] += (newton_pair || j < nlocal) ? pi.m * dv : 0.0;
+    }
+    drho[i] += drhoi;
+  }
 }
 
 template <int DIM, class SHAPE> void PairSPHGrid::eval_density()
@@ -701,7 +808,7 @@ void PairSPHGrid::wall_state()
       const double gdot = wall_accel[0] * s[2] + wall_accel[1] * s[3] + wall_accel[2] * s[4];
       p[i] = (s[1] + gdot) / s[0];
       rho[i] = m.density(p[i]);
-      if (!(rho[i] > 0.0)) {    // tension beyond the equation of state: no wall suction
+      if (!(rho[i] > 0.0 && std::isfinite(rho[i]))) {    // beyond the equation of state: no wall suction
         p[i] = m.pressure(m.rho0);
         rho[i] = m.rho0;
       }
@@ -776,7 +883,6 @@ template <int DIM, class SHAPE> void PairSPHGrid::eval_wall()
 
 void PairSPHGrid::forces()
 {
-  const int nall = atom->nlocal + atom->nghost;
   int terms = 0;
   if (viscosity_mode == MORRIS_VISCOSITY) {
     bool any = false;
@@ -785,21 +891,10 @@ void PairSPHGrid::forces()
   }
   if (av_alpha > 0.0 || av_beta > 0.0) terms |= ARTIFICIAL;
   if (wall_mode != NO_WALL) terms |= WALL;
-  if (density_mode == CONTINUITY_DENSITY) terms |= CONTINUITY;
   if (h_min != h_max) terms |= VARIABLE_H;
-
-  if (terms & CONTINUITY) {
-    double *drho = fix->drho();
-    for (int i = 0; i < nall; i++) drho[i] = 0.0;
-  }
 
   ForceCall call{this, terms};
   kern.dispatch(call);
-
-  if ((terms & CONTINUITY) && force->newton_pair) {
-    stage = COMM_DRHO;
-    comm->reverse_comm(this, 1);
-  }
 }
 
 template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
@@ -808,12 +903,10 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   constexpr bool VISC = TERMS & VISCOSITY;
   constexpr bool AV = TERMS & ARTIFICIAL;
   constexpr bool WALLS = TERMS & WALL;
-  constexpr bool CONT = TERMS & CONTINUITY;
   constexpr bool VARH = TERMS & VARIABLE_H;
   const double kappa = SHAPE::kappa;
 
   double *const f0 = &atom->f[0][0];
-  double *const drho = fix->drho();
   const Particle *const P = pd;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
@@ -836,13 +929,13 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
     const double mi = pi.m * inv_ftm2v;    // force = mass * acceleration / ftm2v
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0;
 
-    // One pair: the force on i (fx, fy, fz) and v_ij . grad_i W_ij (dv).
+    // One pair: the force on i (fx, fy, fz).
     // Branch-free, so that the loop below vectorises: a pair outside the
     // support (or a wall-wall pair) gets F = 0 and adds nothing.
     auto pair = [&](const Particle &pj, double dx, double dy, double dz, double &fx, double &fy,
-                    double &fz, double &dv) {
+                    double &fz) {
       const double rsq = dx * dx + dy * dy + dz * dz;
       double hbar, hinv, suppsq;
       if (VARH) {
@@ -862,11 +955,9 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       // pressure (Monaghan 1992, eq. 3.3): s (x_i - x_j) per unit m_j
       double s = -(pi.prho2 + pj.prho2) * F;
 
-      // velocity difference of the continuity and artificial viscosity terms
-      const double cvx = pi.v[0] - pj.v[0], cvy = pi.v[1] - pj.v[1], cvz = pi.v[2] - pj.v[2];
-      const double vdotr = cvx * dx + cvy * dy + cvz * dz;
-
       if (AV) {    // Monaghan 1992, eq. 4.1-4.2: only approaching pairs
+        const double vdotr =
+            (pi.v[0] - pj.v[0]) * dx + (pi.v[1] - pj.v[1]) * dy + (pi.v[2] - pj.v[2]) * dz;
         const double muij = hbar * vdotr / (rsq + 0.01 * hbar * hbar);
         const double cbar = 0.5 * (pi.c + pj.c);
         const double rhobar_inv = 2.0 * pi.rhoinv * pj.rhoinv / (pi.rhoinv + pj.rhoinv);
@@ -893,17 +984,16 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       fx *= mm;
       fy *= mm;
       fz *= mm;
-      dv = vdotr * F;    // Monaghan 1992, eq. 2.12
     };
 
     if (!evflag) {
-      // the j of one i are distinct, so the updates of f[j] and drho[j] do not conflict
-#pragma omp simd reduction(+ : fxi, fyi, fzi, drhoi)
+      // the j of one i are distinct, so the updates of f[j] do not conflict
+#pragma omp simd reduction(+ : fxi, fyi, fzi)
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
         const Particle &pj = P[j];
-        double fx, fy, fz, dv;
-        pair(pj, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1], pi.x[2] - pj.x[2], fx, fy, fz, dv);
+        double fx, fy, fz;
+        pair(pj, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1], pi.x[2] - pj.x[2], fx, fy, fz);
         fxi += fx;
         fyi += fy;
         fzi += fz;
@@ -912,18 +1002,14 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         f0[3 * j] -= own_j * fx;
         f0[3 * j + 1] -= own_j * fy;
         f0[3 * j + 2] -= own_j * fz;
-        if (CONT) {
-          drhoi += pj.m * dv;
-          drho[j] += own_j * pi.m * dv;
-        }
       }
     } else {
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
         const Particle &pj = P[j];
         const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1], dz = pi.x[2] - pj.x[2];
-        double fx, fy, fz, dv;
-        pair(pj, dx, dy, dz, fx, fy, fz, dv);
+        double fx, fy, fz;
+        pair(pj, dx, dy, dz, fx, fy, fz);
         fxi += fx;
         fyi += fy;
         fzi += fz;
@@ -931,16 +1017,13 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
           f0[3 * j] -= fx;
           f0[3 * j + 1] -= fy;
           f0[3 * j + 2] -= fz;
-          if (CONT) drho[j] += pi.m * dv;
         }
-        if (CONT) drhoi += pj.m * dv;
         ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, fz, dx, dy, dz);
       }
     }
     f0[3 * i] += fxi;
     f0[3 * i + 1] += fyi;
     f0[3 * i + 2] += fzi;
-    if (CONT) drho[i] += drhoi;
   }
 }
 

@@ -44,9 +44,8 @@ class PairSPHGrid : public Pair {
     VISCOSITY = 1,     // Morris viscosity (some type has mu > 0)
     ARTIFICIAL = 2,    // Monaghan artificial viscosity
     WALL = 4,          // Adami walls
-    CONTINUITY = 8,    // continuity density (else summation)
-    VARIABLE_H = 16,   // h differs between particles (else hbar = h for every pair)
-    NTERMS = 32
+    VARIABLE_H = 8,    // h differs between particles (else hbar = h for every pair)
+    NTERMS = 16
   };
 
   const SPHGrid::Kernel &kernel() const { return kern; }
@@ -113,17 +112,22 @@ class PairSPHGrid : public Pair {
   void warn_search_cost();
   void grow(int);
   void prepare_particles(int n);
+  void prepare_state(int n);
   void density_summation();
+  void density_rate();
   void wall_state();
   void forces();
 
   template <int DIM, class SHAPE> void eval_density();
   template <int DIM, class SHAPE> void eval_wall();
+  template <int DIM, class SHAPE> void call_rate();
+  template <int DIM, class SHAPE, int TERMS> void eval_rate();
   template <int DIM, class SHAPE, int TERMS> void eval_forces();
   template <int DIM, class SHAPE, int... T>
   void call_forces(int terms, std::integer_sequence<int, T...>);
 
   friend struct DensityCall;
+  friend struct RateCall;
   friend struct WallCall;
   friend struct ForceCall;
 };

@@ -22,7 +22,7 @@ NP = int(os.environ.get("SPHGRID_NP", "1"))
 
 
 def pytest_configure(config):
-    config.addinivalue_line("markers", "mpi: runs on SPHGRID_NP ranks; run again by CTest under -np 2 and 4")
+    config.addinivalue_line("markers", "mpi: runs on SPHGRID_NP ranks; run again by CTest under -np 2, 3 and 4")
     if not PLUGIN or not LMP:
         raise pytest.UsageError("set SPHGRID_PLUGIN and SPHGRID_LMP (ctest does; see unittest/CMakeLists.txt)")
 

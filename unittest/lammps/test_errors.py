@@ -65,6 +65,9 @@ CASES = {
     "coeff-linear-missing": (deck(coeff="* * linear 1000.0"), MISSING),
     "coeff-rho0": (deck(coeff="* * tait -1000.0 10.0 7.0"), "reference density rho0 = -1000 must be > 0"),
     "coeff-c0": (deck(coeff="* * linear 1000.0 0"), "sound speed c0 = 0 must be > 0"),
+    # found by sphgrid-fuzz --sweep: B = c0^2 rho0 / gamma underflows, the Adami wall density was inf
+    "coeff-c0-tiny": (deck(coeff="* * tait 1000.0 1e-300 7.0"), "which is not a positive number in double precision"),
+    "coeff-rho0-huge": (deck(coeff="* * linear 1e308 10.0"), "which is not a positive number in double precision"),
     "coeff-gamma": (deck(coeff="* * tait 1000.0 10.0 0"), "Tait exponent gamma = 0 must be > 0"),
     "coeff-mu": (deck(coeff="* * tait 1000.0 10.0 7.0 mu -1"), "dynamic viscosity mu = -1 must be >= 0"),
     "coeff-keyword": (deck(coeff="* * tait 1000.0 10.0 7.0 nu 1e-6"), "Unknown pair_coeff keyword 'nu' for pair sphgrid: use pb or mu"),
@@ -81,11 +84,16 @@ CASES = {
     "fix-safety": (deck(fix="h 0.0013 safety 1.5"), "fix sphgrid safety 1.5: the safety factor must be in (0, 1]"),
     "fix-dtmax": (deck(fix="h 0.0013 dtmax 0"), "fix sphgrid dtmax 0: the value must be > 0"),
     "fix-dtmin-dtmax": (deck(fix="h 0.0013 dtmin 1 dtmax 0.1"), "fix sphgrid dtmin 1 is larger than dtmax 0.1"),
+    # an absurd viscosity: the adaptive step shrinks to ~1e-304 and the state overflows; a clean stop
+    "fix-adaptive-absurd-viscosity": (deck(coeff="* * tait 1000.0 10.0 7.0 mu 1e300", fix="h 0.0013 adaptive yes"),
+                                      "has a position, velocity or density that is not a finite number"),
     "fix-densitylimit": (deck(fix="h 0.0013 densitylimit 0"), "fix sphgrid densitylimit 0: the largest allowed |rho/rho0 - 1| must be > 0"),
     "fix-check": (deck(fix="h 0.0013 check -2"), "fix sphgrid check -2: use a step interval >= 1, or 0 for no checks"),
     "fix-keyword": (deck(fix="h 0.0013 integrator rk4"), "Unknown fix sphgrid keyword 'integrator': use h, adaptive"),
     "fix-no-h": (deck(fix=""), "fix sphgrid: 64 particles have no smoothing length: give the fix the h keyword or set d_h"),
-    "fix-set-h-negative": (deck(tail="set atom 5 d_h -0.001\nrun 1"), "particles have a smoothing length h <= 0 or not a number (atom 5 among them): h must be > 0"),
+    "fix-set-h-negative": (deck(tail="set atom 5 d_h -0.001\nrun 1"), "particles have a smoothing length h <= 0 or not a number (atom 5 among them)"),
+    # found by sphgrid-fuzz --sweep: h^-(d+2) overflows, so the kernel and the limits are inf / 0
+    "fix-set-h-tiny": (deck(tail="set atom 5 d_h 1e-300\nrun 1"), "or so small that h^-(d+2) overflows"),
     "fix-set-rho-negative": (deck(tail="set atom 5 d_rho -1\nrun 1"), "particles have a density <= 0 or not a number"),
     "fix-own-h-without-ghost": (deck(pre="fix mine all property/atom d_h"), "per-atom property d_h must be a double vector with ghost yes"),
     "fix-two": (deck(tail="fix sph2 walls sphgrid h 0.0013\nrun 1"), "pair_style sphgrid needs exactly one fix sphgrid, which holds the SPH state (found 2)"),

@@ -1,6 +1,7 @@
-"""Runs of whole decks on SPHGRID_NP ranks (CTest repeats them on 2 and 4):
-rank invariance of the Poiseuille example, conservation with walls and
-gravity (hydrostatic column), momentum without them."""
+"""Runs of whole decks on SPHGRID_NP ranks (CTest repeats them on 2, 3 and 4):
+rank invariance of the Poiseuille example (and, always on 4 ranks, on the
+processor grids 1 x 4 and 2 x 2), conservation with walls and gravity
+(hydrostatic column), momentum without them."""
 
 import os
 from pathlib import Path
@@ -40,6 +41,40 @@ def test_poiseuille_rank_invariance(tmp_path):
     assert np.abs(a["vy"] - b["vy"]).max() <= bound
     np.testing.assert_allclose(a["d_rho"], b["d_rho"], rtol=10 * nsteps * 30 * EPS)
 
+
+
+@pytest.mark.parametrize("grid", ["1 4 1", "2 2 1"])
+def test_poiseuille_processor_grids(grid, tmp_path):
+    # The rank invariance above with the grid forced: 4 ranks as 1 x 4 (four
+    # slabs across the channel, each 6 spacings tall: walls and fluid on
+    # different ranks) and 2 x 2 (subdomains 4 spacings wide, less than the
+    # ghost cut-off 4.4 spacings, so ghosts come from two ranks away). Not
+    # marked mpi: it always runs on 4 ranks. Same derivation and tolerance as
+    # test_poiseuille_rank_invariance.
+    v = {"plugin": PLUGIN, "N": 10, "tend": 0.05, "prefix": "p"}
+    deck = poiseuille_deck().replace("\natom_modify", f"\nprocessors {grid}\natom_modify", 1)
+    assert f"processors {grid}" in deck
+    serial = run_lmp(poiseuille_deck(), tmp_path / "np1", np_=1, variables=v).ok()
+    par = run_lmp(deck, tmp_path / "np4", np_=4, variables=v).ok()
+    assert f"{grid.replace(' ', ' by ')} MPI processor grid" in par.out
+    a, b = read_dump(tmp_path / "np1" / "state.dump"), read_dump(tmp_path / "np4" / "state.dump")
+    assert len(a["id"]) == len(b["id"]), "particles lost"
+    # create_atoms numbers the particles rank by rank, so on a 2 x 2 grid an
+    # ID is another particle than in serial: match them by lattice site
+    # (they move by ~1e-7 spacings in this run)
+    dx = 1.0e-3 / 10
+    for d in (a, b):
+        order = np.lexsort((np.round(d["x"] / dx - 0.5), np.round(d["y"] / dx - 0.5)))
+        for k in d:
+            d[k] = d[k][order]
+    assert np.abs(a["x"] - b["x"]).max() < 0.01 * dx and (a["type"] == b["type"]).all()
+    umax = 1.0e-4 * 1.0e-6 / (8 * 1.0e-6)
+    nsteps = int(serial.out.split("Loop time of")[1].split("for")[1].split()[0])
+    assert np.abs(a["vx"]).max() > 0.1 * umax, "the flow must have started"
+    bound = 10 * nsteps * 30 * EPS * umax
+    assert np.abs(a["vx"] - b["vx"]).max() <= bound
+    assert np.abs(a["vy"] - b["vy"]).max() <= bound
+    np.testing.assert_allclose(a["d_rho"], b["d_rho"], rtol=10 * nsteps * 30 * EPS)
 
 HYDRO = """
 variable dx equal 1.0e-3

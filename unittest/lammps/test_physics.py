@@ -91,8 +91,9 @@ def test_summation_density_equals_lattice_sum(lmp, kernel, dim):
 def test_kick_drift_kick_is_exact_in_real_units(lmp):
     # In units real force->ftm2v != 1, so a density update by dtf (which carries
     # ftm2v, as in the SPH package's fix sph) would be off by ~2000x.
-    # KDK: rho(t+dt) = rho(t) + dt/2 (drho(t) + drho(t+dt)) and
-    # v(t+dt) = v(t) + dt/2 ftm2v (f(t) + f(t+dt)) / m, exactly up to round-off.
+    # KDK for v, v(t+dt) = v(t) + dt/2 ftm2v (f(t) + f(t+dt)) / m, and the
+    # leapfrog for rho, rho(t+dt) = rho(t) + dt drho, with the rate drho of the
+    # step (at its midpoint, dumped with the step's state): exact up to round-off.
     commands(lmp, """
 units real
 dimension 2
@@ -121,7 +122,7 @@ run 0
     lmp.command("run 1 pre no post no")
     rho1, drho1 = gather(lmp, "d_rho"), gather(lmp, "d_drho")
     v1, f1 = gather(lmp, "v", 3), gather(lmp, "f", 3)
-    np.testing.assert_allclose(rho1, rho0 + 0.5 * 1.0 * (drho0 + drho1), rtol=1e-14)
+    np.testing.assert_allclose(rho1, rho0 + 1.0 * drho1, rtol=1e-14)
     dv = 0.5 * 1.0 * ftm2v * (f0 + f1) / 4.0
     np.testing.assert_allclose(v1, v0 + dv, rtol=1e-12, atol=1e-12 * np.abs(v0).max())
 

@@ -2,6 +2,7 @@
 set, dumped, read from Python, and it survives restart and data files."""
 
 import numpy as np
+import pytest
 
 from conftest import PLUGIN, gather, lattice_deck, read_dump, run_lmp
 
@@ -68,6 +69,31 @@ def test_restart_continues_the_uninterrupted_run(tmp_path):
     for k, sc in scale.items():
         np.testing.assert_allclose(got[k], ref[k], rtol=0, atol=1e-11 * sc, err_msg=k)
 
+
+
+@pytest.mark.parametrize("np_continue", [2, 1])
+def test_restart_from_2_ranks_continues_the_uninterrupted_run(np_continue, tmp_path):
+    # The restart test above with the restart written on 2 ranks, continued
+    # on 2 ranks or on 1. The uninterrupted run is on 2 ranks too, so that
+    # create_atoms numbers the particles the same way (it numbers them rank by
+    # rank) and velocity create gives each the same velocity. Ranks, like the
+    # restart, change only the order of the pair sums: the same round-off,
+    # amplified at most e^6 over the 40 steps, so the same 1e-11 of the scale.
+    def final(text, cwd, steps, np_):
+        text += f"dump d all custom {steps} end.dump id x y vx vy d_rho d_h\ndump_modify d format float %.17g\n"
+        run_lmp(text + f"run {steps}\n", cwd, np_=np_).ok()
+        return read_dump(cwd / "end.dump")
+
+    ref = final(RESTART_BASE + "run 40\n", tmp_path / "ref", 40, 2)
+    w = run_lmp(RESTART_BASE + "run 40\nwrite_restart mid.restart\n", tmp_path / "split", np_=2).ok()
+    assert "2 by 1 by 1 MPI processor grid" in w.out
+    got = final(CONTINUE, tmp_path / "split", 40, np_continue)
+    assert len(got["id"]) == len(ref["id"]) == 64
+    scale = {"x": 8e-3, "y": 8e-3, "vx": np.abs(ref["vx"]).max(), "vy": np.abs(ref["vy"]).max(),
+             "d_rho": 1000.0, "d_h": 1.3e-3}
+    assert not np.array_equal(ref["d_rho"], np.full_like(ref["d_rho"], 1000.0)), "the state must evolve"
+    for k, sc in scale.items():
+        np.testing.assert_allclose(got[k], ref[k], rtol=0, atol=1e-11 * sc, err_msg=k)
 
 def test_data_file_carries_the_state(tmp_path):
     text = lattice_deck(n=6) + "set atom 2 d_h 0.0014\nrun 5\nwrite_data out.data\n"
