@@ -19,3 +19,4 @@ run floor.py
 run mpi.py
 run balance.py
 run memory.py
+run summary.py

@@ -45,13 +45,13 @@ def nlocal_min(out):
 @pytest.mark.mpi
 def test_dambreak_stays_in_its_tank(tmp_path):
     """examples/dambreak at N = 8 to t sqrt(g/H) = 2 (T = t sqrt(2g/a) = 4): the
-    surge has hit the far wall (at T = 3.8 at N = 10, 3.4 at N = 24) and runs
-    up it. No particle is lost
+    surge has hit the far wall (its front passes 3.95 a at T = 3.3 at N = 10,
+    3.1 at N = 24) and runs up it. No particle is lost
     (thermo_modify lost error would stop the run), every fluid particle is
     inside the tank, and the front reached the far wall."""
     deck = (EXAMPLES / "dambreak" / "in.dambreak").read_text()
     deck += ("\nwrite_dump all custom end.dump id type x y vx vy d_rho modify format float %.17g\n"
-             'print "END tH $(v_tH:%.9f)"\n')
+             'print "END tH $(v_tH:%.9f) dtH $(dt/v_tunit:%.9g)"\n')
     v = {"plugin": PLUGIN, "N": 8, "tend": 2.0, "tankH": 4.0, "prefix": "db"}
     r = run_lmp(deck, tmp_path, np_=NP, variables=v, timeout=600).ok()
     d = read_dump(tmp_path / "end.dump")
@@ -67,16 +67,21 @@ def test_dambreak_stays_in_its_tank(tmp_path):
     # Through a wall means past its first layer of particles, half a spacing
     # behind the wall plane (x = 0, x = tankL a, y = 0). SPH walls are soft on
     # the scale of a spacing: between the plane and the first layer a fluid
-    # particle has passed no wall particle. (This run keeps 0.11 dx inside the
-    # planes, N = 16 0.14 dx; with alpha 0.1 instead of the deck's 0.2 a
-    # particle gets 0.26 dx past the left wall plane, 0.18 dx at N = 16.)
+    # particle has passed no wall particle. (With the deck's alpha 0.05 no fluid
+    # particle of this run passes a wall plane, at N = 16 one gets 0.05 dx below
+    # the floor; with alpha 0.1 one gets 0.20 dx past the left wall plane, none
+    # at N = 16. The deck's own run, N = 24 to T = 6, has fluid 0.50 dx past the
+    # right wall plane, at its first layer, and 0.35 dx below the floor.)
     dx = a / N
     assert x.min() > -0.5 * dx, "a fluid particle went through the left wall"
     assert x.max() < tankL * a + 0.5 * dx, "a fluid particle went through the right wall"
     assert y.min() > -0.5 * dx, "a fluid particle went through the bottom wall"
     assert y.max() < tankH * a, "a fluid particle left the tank over the top"
-    t_end = float(r.out.split("END tH ")[1].split()[0])
-    assert 2.0 <= t_end < 2.01, "the run must end at tend (fix halt)"
+    end = r.out.split("END tH ")[1].split()
+    t_end, dt_end = float(end[0]), float(end[2])
+    # fix halt tests every 10 steps: the run ends within 10 steps after tend
+    # (10 % for the change of the adaptive step over them)
+    assert 2.0 <= t_end < 2.0 + 10 * 1.1 * dt_end, "the run must end at tend (fix halt)"
     # the front (the rightmost particle plus half a spacing, in units of a)
     # every 20 steps, from the deck's file
     front = np.loadtxt(tmp_path / "db.front")

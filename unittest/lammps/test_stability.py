@@ -49,7 +49,10 @@ def warned(r, limit):
 
 
 # sound waves: random velocities (Mach 1e-4) on a 10 x 10 periodic lattice, no viscosity, density
-# summation (see test_continuity_density_keeps_the_energy_of_sound_waves for continuity)
+# summation (see test_continuity_density_keeps_the_energy_of_sound_waves for continuity). Linearised,
+# both density modes give the same omega(k) (the rate of the summation density is the continuity
+# rate), and the leapfrog of (v, rho) has velocity Verlet's bound omega dt < 2: the critical steps
+# below hold for both
 SOUND = {"n": 10, "perturb": 0.0, "mach": 1.0e-4, "density": "summation", "tend": 100}
 # viscous decay: the same velocities with nu = 0.04 m^2/s (c0 h / nu = 0.33, the viscous limit binds)
 VISCOUS = {"n": 10, "perturb": 0.0, "mach": 1.0e-4, "mu": 40.0, "tend": 10}
@@ -59,18 +62,22 @@ def energy_drift(th):
     return np.abs(th["v_etot"] - th["v_etot"][0]).max() / th["v_kea"][0]
 
 
+@pytest.mark.parametrize("density", ["summation", "continuity"])
 @pytest.mark.parametrize("factor", [0.9, 2.0])
-def test_sound_under_the_critical_step_runs(tmp_path, factor):
+def test_sound_under_the_critical_step_runs(tmp_path, factor, density):
     # 0.9 x CFL: quiet; 2 x CFL: warned at set-up, but still below the critical 7.24 x, so it runs and
-    # velocity Verlet keeps the energy within (dt / dt_crit)^2 of the initial kinetic energy
-    r, th, _ = run("lattice", tmp_path, dtmode="fixed", dtlimit="cfl", dtfactor=factor, **SOUND)
+    # the leapfrog keeps the energy within (dt / dt_crit)^2 of the initial kinetic energy
+    r, th, _ = run("lattice", tmp_path, dtmode="fixed", dtlimit="cfl", dtfactor=factor,
+                   **{**SOUND, "density": density})
     r.ok()
     assert warned(r, "CFL") == (factor > 1.0), r.out[-3000:]
     assert energy_drift(th) < (factor / MARGIN["cfl"]) ** 2
 
 
-def test_sound_beyond_the_critical_step_stops_with_error(tmp_path):
-    r, th, _ = run("lattice", tmp_path, dtmode="fixed", dtlimit="cfl", dtfactor=1.5 * MARGIN["cfl"], **SOUND)
+@pytest.mark.parametrize("density", ["summation", "continuity"])
+def test_sound_beyond_the_critical_step_stops_with_error(tmp_path, density):
+    r, th, _ = run("lattice", tmp_path, dtmode="fixed", dtlimit="cfl", dtfactor=1.5 * MARGIN["cfl"],
+                   **{**SOUND, "density": density})
     assert warned(r, "CFL"), r.out[-3000:]
     assert_stopped_cleanly(r, th)
 

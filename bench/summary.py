@@ -1,0 +1,79 @@
+"""The figure of every performance target of bench/, read from the committed
+results in bench/results/*.json (so the summary can only quote measured data).
+
+    .venv/bin/python bench/summary.py
+
+Writes bench/results/summary.md.
+"""
+
+import json
+
+import common
+
+
+def load(name):
+    p = common.RESULTS / f"{name}.json"
+    return json.loads(p.read_text()) if p.exists() else None
+
+
+def main():
+    lines = ["# Performance targets and measured figures", "",
+             "bench/summary.py, from bench/results/*.json (dates per file).", "",
+             "| target | measured | met | source |", "|---|---|---|---|"]
+
+    def row(target, measured, met, src):
+        lines.append(f"| {target} | {measured} | {'yes' if met else 'no'} | {src} ({load(src)['date']}) |")
+
+    g = load("grid")
+    if g:
+        r = min(g["rows"], key=lambda r: abs(r["atoms"] - 5e4))
+        row("grid against brute force >= 60x near N = 5e4 (search every step)",
+            f"{r['speedup_paper']:.0f}x at N = {r['atoms']}", r["speedup_paper"] >= 60, "grid")
+    for dim in (2, 3):
+        s = load(f"scaling_{dim}d")
+        if s:
+            row(f"O(N) in {dim}D: log-log slope <= 1.05", f"{s['slope']:.3f} ({s['rows'][0]['atoms']} to "
+                f"{s['rows'][-1]['atoms']} particles)", s["slope"] <= 1.05, f"scaling_{dim}d")
+    for name, label in (("speed_vs_sph", "2D"), ("speed_vs_sph_3d", "3D")):
+        s = load(name)
+        if s:
+            ratios = [r["ratio_loop"] for r in s["rows"]]
+            row(f"at least 2x faster than the SPH package per step ({label})",
+                f"{min(ratios):.2f}x to {max(ratios):.2f}x", min(ratios) >= 2.0, name)
+    s = load("speed_vs_rheo")
+    if s:
+        per = [r["ratio_per_particle_step"] for r in s["rows"]]
+        same = [r["ratio_same_time"] for r in s["rows"]]
+        lines.append(f"| against RHEO: report the ratio | {min(per):.1f}x to {max(per):.1f}x per particle-step, "
+                     f"{min(same):.0f}x to {max(same):.0f}x to the same simulated time | - | speed_vs_rheo |")
+    t, f = load("throughput"), load("floor")
+    if t:
+        bound = f" (this loop's machine limit {f['bound_pairs_per_s']:.2g}, bench/floor.py)" if f else ""
+        row("pair throughput >= 2e8 pairs/s per core in 3D", f"{t['row']['pairs_per_s']:.2g}{bound}",
+            t["row"]["pairs_per_s"] >= 2e8, "throughput")
+    m = load("mpi")
+    if m:
+        r = min(m["rows"], key=lambda r: abs(r["atoms"] - 2e5))
+        extra = (f"; the machine's own 2-core efficiency {100 * r['machine_efficiency']:.0f} %"
+                 if "machine_efficiency" in r else "")
+        row("MPI efficiency >= 90 % at 2e5 particles on 2 ranks",
+            f"{100 * r['efficiency']:.0f} %{extra}", r["efficiency"] >= 0.9, "mpi")
+    b = load("balance")
+    if b:
+        rcb = [r for r in b["rows"] if r["mode"] == "rcb"]
+        brick = [r for r in b["rows"] if r["mode"] == "brick"]
+        worst = max(r["imbalance"] for r in rcb)
+        brick_txt = ", ".join(f"{r['imbalance']:.2f}" for r in brick)
+        row("particle imbalance <= 1.1 with comm_style tiled + fix balance rcb (dam break)",
+            f"{worst:.3f} with rcb (brick: {brick_txt})", worst <= 1.1, "balance")
+    mem = load("memory")
+    if mem:
+        bp = mem["bytes_per_particle"]
+        lines.append(f"| memory: bytes per particle against the SPH package | {bp['sphgrid']:.0f} against "
+                     f"{bp['sph']:.0f} (ratio {bp['sphgrid'] / bp['sph']:.2f}) | - | memory ({mem['date']}) |")
+    (common.RESULTS / "summary.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
