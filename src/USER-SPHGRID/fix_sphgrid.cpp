@@ -225,7 +225,7 @@ void FixSPHGrid::init_state(PairSPHGrid *p)
   find_state();
   double *hh = h(), *r = rho();
   const int *type = atom->type;
-  bigint unset = 0, bad_h = 0, bad_rho = 0, nlocal_unset = 0;
+  bigint unset = 0, bad_h = 0, bad_rho = 0, far_rho = 0, nlocal_unset = 0;
   tagint first_bad = 0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (hh[i] == 0.0) {
@@ -239,10 +239,14 @@ void FixSPHGrid::init_state(PairSPHGrid *p)
     }
     if (r[i] == 0.0) r[i] = p->material(type[i]).rho0;
     if (!(r[i] > 0.0)) bad_rho++;
+    // a continuity start already beyond densitylimit would throw particles out of
+    // the box in the first drift, before the first check (summation computes rho)
+    else if (p->continuity() && check_every && fabs(r[i] / p->material(type[i]).rho0 - 1.0) > density_limit)
+      far_rho++;
     if (!p->continuity()) drho()[i] = 0.0;    // not used by summation density
   }
-  bigint all[3], local[3] = {nlocal_unset, bad_h, bad_rho};
-  MPI_Allreduce(local, all, 3, MPI_LMP_BIGINT, MPI_SUM, world);
+  bigint all[4], local[4] = {nlocal_unset, bad_h, bad_rho, far_rho};
+  MPI_Allreduce(local, all, 4, MPI_LMP_BIGINT, MPI_SUM, world);
   unset = all[0];
   if (unset)
     error->all(FLERR, "fix sphgrid: {} particles have no smoothing length: give the fix the h "
@@ -256,6 +260,10 @@ void FixSPHGrid::init_state(PairSPHGrid *p)
   if (all[2])
     error->all(FLERR, "fix sphgrid: {} particles have a density <= 0 or not a number: set d_rho "
                "> 0 or leave it 0 to start from rho0", all[2]);
+  if (all[3])
+    error->all(FLERR, "fix sphgrid: {} particles start with a density more than {} away from rho0 "
+               "(relative, densitylimit): set d_rho near rho0 (or 0 for rho0), or raise densitylimit",
+               all[3], density_limit);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -457,11 +465,12 @@ FixSPHGrid::Limits FixSPHGrid::limits()
     const double vmag = sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     const double rhoi = r[i] > 0.0 ? r[i] : m.rho0;    // a broken state still gets limits
     const double c = m.sound_speed(rhoi);
-    lim[0] = MIN(lim[0], c_cfl * hi / (c + vmag));
-    if (m.mu > 0.0) lim[1] = MIN(lim[1], c_viscous * hi * hi * rhoi / m.mu);
+    // fmin: a limit that is not a number (a broken state) does not hide the others
+    lim[0] = fmin(lim[0], c_cfl * hi / (c + vmag));
+    if (m.mu > 0.0) lim[1] = fmin(lim[1], c_viscous * hi * hi * rhoi / m.mu);
     const double fmag = sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]);
     const double amag = fmag * ftm2v / (rmass ? rmass[i] : mass[type[i]]);
-    if (amag > 0.0) lim[2] = MIN(lim[2], c_force * sqrt(hi / amag));
+    if (amag > 0.0) lim[2] = fmin(lim[2], c_force * sqrt(hi / amag));
   }
   double all[3];
   MPI_Allreduce(lim, all, 3, MPI_DOUBLE, MPI_MIN, world);

@@ -696,28 +696,37 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     double drhoi = 0.0;
+    // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij
+    auto rate = [&](const Particle &pj, double &dv) {
+      const double vx = pi.v[0] - pj.v[0], vy = pi.v[1] - pj.v[1], vz = pi.v[2] - pj.v[2];
+      const double dx = pi.x[0] - pj.x[0] - half_dt * vx, dy = pi.x[1] - pj.x[1] - half_dt * vy,
+                   dz = pi.x[2] - pj.x[2] - half_dt * vz;
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      double hinv, suppsq;
+      if (VARH) {
+        const double hbar = 0.5 * (pi.h + pj.h);
+        hinv = 1.0 / hbar;
+        suppsq = kappa * kappa * hbar * hbar;
+      } else {
+        hinv = hinv_u;
+        suppsq = suppsq_u;
+      }
+      bool inside = rsq < suppsq;
+      if (WALLS) inside = inside && !(pi.wall != 0.0 && pj.wall != 0.0);
+      const double F = inside ? KE::gradient_factor(sqrt(rsq), hinv) : 0.0;
+      dv = (vx * dx + vy * dy + vz * dz) * F;
+    };
     // the j of one i are distinct, so the updates of drho[j] do not conflict
 #pragma omp simd reduction(+ : drhoi)
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const Particle &pj = P[j];
-      const double vx = pi.v[0] - pj.v[0], vy = pi.v[1] - pj.v[1], vz = pi.v[2] - pj.v[2];
-      const double dx = pi.x[0] - pj.x[0] - half_dt * vx, dy = pi.x[1] - pj.x[1] - half_dt * vy,
-                   dz = pi.x[2] - pj.x[2] - half_dt * vz;
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      double hinv = hinv_u, suppsq = suppsq_u;
-      if (VARH) {
-        const double hbar = 0.5 * (pi.h + pj.h);
-        hinv = 1.0 / hbar;
-        suppsq = kappa * kappa * hbar * hbar;
-      }
-      bool inside = rsq < suppsq;
-      if (WALLS) inside = inside && !(pi.wall != 0.0 && pj.wall != 0.0);
-      const double F = inside ? KE::gradient_factor(sqrt(rsq), hinv) : 0.0;
-      const double dv = (vx * dx + vy * dy + vz * dz) * F;
+      double dv;
+      rate(pj, dv);
       drhoi += pj.m * dv;
       // with newton off, a ghost j's share is computed by its owner
-      drho[j] += (newton_pair || j < nlocal) ? pi.m * dv : 0.0;
+      const double own_j = (newton_pair || j < nlocal) ? 1.0 : 0.0;
+      drho[j] += own_j * pi.m * dv;
     }
     drho[i] += drhoi;
   }
@@ -973,11 +982,11 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         const double on = WALLS ? 1.0 - freeslip * (pi.wall > pj.wall ? pi.wall : pj.wall) : 1.0;
         const double eta2hsq = VARH ? visc_eta2 * hbar * hbar : eta2hsq_u;
         const double kv = on * (pi.mu + pj.mu) * F * rsq * pi.rhoinv * pj.rhoinv / (rsq + eta2hsq);
-        // without walls the viscous velocity is the velocity
-        const double *vi = WALLS ? pi.vv : pi.v, *vj = WALLS ? pj.vv : pj.v;
-        fx += kv * (vi[0] - vj[0]);
-        fy += kv * (vi[1] - vj[1]);
-        fz += kv * (vi[2] - vj[2]);
+        // without walls the viscous velocity is the velocity (values, not a
+        // pointer to either: a pointer keeps GCC from vectorising the loop)
+        fx += kv * (WALLS ? pi.vv[0] - pj.vv[0] : pi.v[0] - pj.v[0]);
+        fy += kv * (WALLS ? pi.vv[1] - pj.vv[1] : pi.v[1] - pj.v[1]);
+        fz += kv * (WALLS ? pi.vv[2] - pj.vv[2] : pi.v[2] - pj.v[2]);
       }
 
       const double mm = mi * pj.m;

@@ -95,6 +95,10 @@ CASES = {
     # found by sphgrid-fuzz --sweep: h^-(d+2) overflows, so the kernel and the limits are inf / 0
     "fix-set-h-tiny": (deck(tail="set atom 5 d_h 1e-300\nrun 1"), "or so small that h^-(d+2) overflows"),
     "fix-set-rho-negative": (deck(tail="set atom 5 d_rho -1\nrun 1"), "particles have a density <= 0 or not a number"),
+    # found by sphgrid-fuzz --sweep: a start density far above rho0 threw the fluid out of the box
+    # in the first drift ("Lost atoms"); the start is refused
+    "fix-set-rho-huge": (deck(tail="set atom 5 d_rho 99999999999\nrun 1"),
+                         "1 particles start with a density more than 0.5 away from rho0"),
     "fix-own-h-without-ghost": (deck(pre="fix mine all property/atom d_h"), "per-atom property d_h must be a double vector with ghost yes"),
     "fix-two": (deck(tail="fix sph2 walls sphgrid h 0.0013\nrun 1"), "pair_style sphgrid needs exactly one fix sphgrid, which holds the SPH state (found 2)"),
     "fix-missing": (deck(tail="unfix sph\nrun 1"), "pair_style sphgrid needs exactly one fix sphgrid, which holds the SPH state (found 0)"),
