@@ -100,58 +100,42 @@ int main(int argc, char **argv)
   const long cand = (long) nb.size();
   std::vector<double> f(3 * N, 0.0), drho(N, 0.0);
 
-  // memory floor, AoS records
+  // memory floor, AoS records: one pair's loads and updates, in a vectorised
+  // loop (gathers) and in a scalar one
+  auto aos_pair = [&](const Record &pi, int j, double &a0, double &a1, double &a2, double &a3) {
+    const Record &pj = P[j];
+    const double s = (pi.x[0] - pj.x[0]) + (pi.x[1] - pj.x[1]) + (pi.x[2] - pj.x[2]);
+    const double t = pj.prho2 * pj.rhoinv + pj.m * pj.mu;
+    const double fx = s * t + pj.v[0], fy = s * t + pj.v[1], fz = s * t + pj.v[2];
+    a0 += fx;
+    a1 += fy;
+    a2 += fz;
+    a3 += t;
+    f[3 * j] -= fx;
+    f[3 * j + 1] -= fy;
+    f[3 * j + 2] -= fz;
+    drho[j] += t;
+  };
+  auto add_to_i = [&](int i, double a0, double a1, double a2, double a3) {
+    f[3 * i] += a0;
+    f[3 * i + 1] += a1;
+    f[3 * i + 2] += a2;
+    drho[i] += a3;
+  };
   auto mem_aos = [&]() {
     for (int i = 0; i < N; i++) {
-      const Record &pi = P[i];
       double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
 #pragma omp simd reduction(+ : a0, a1, a2, a3)
-      for (int jj = first[i]; jj < first[i + 1]; jj++) {
-        const int j = nb[jj];
-        const Record &pj = P[j];
-        const double s = (pi.x[0] - pj.x[0]) + (pi.x[1] - pj.x[1]) + (pi.x[2] - pj.x[2]);
-        const double t = pj.prho2 * pj.rhoinv + pj.m * pj.mu;
-        const double fx = s * t + pj.v[0], fy = s * t + pj.v[1], fz = s * t + pj.v[2];
-        a0 += fx;
-        a1 += fy;
-        a2 += fz;
-        a3 += t;
-        f[3 * j] -= fx;
-        f[3 * j + 1] -= fy;
-        f[3 * j + 2] -= fz;
-        drho[j] += t;
-      }
-      f[3 * i] += a0;
-      f[3 * i + 1] += a1;
-      f[3 * i + 2] += a2;
-      drho[i] += a3;
+      for (int jj = first[i]; jj < first[i + 1]; jj++) aos_pair(P[i], nb[jj], a0, a1, a2, a3);
+      add_to_i(i, a0, a1, a2, a3);
     }
   };
-  // memory floor, AoS records, scalar (the loop not vectorised)
   auto mem_aos_scalar = [&]() {
     for (int i = 0; i < N; i++) {
-      const Record &pi = P[i];
       double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
 #pragma GCC unroll 1
-      for (int jj = first[i]; jj < first[i + 1]; jj++) {
-        const int j = nb[jj];
-        const Record &pj = P[j];
-        const double s = (pi.x[0] - pj.x[0]) + (pi.x[1] - pj.x[1]) + (pi.x[2] - pj.x[2]);
-        const double t = pj.prho2 * pj.rhoinv + pj.m * pj.mu;
-        const double fx = s * t + pj.v[0], fy = s * t + pj.v[1], fz = s * t + pj.v[2];
-        a0 += fx;
-        a1 += fy;
-        a2 += fz;
-        a3 += t;
-        f[3 * j] -= fx;
-        f[3 * j + 1] -= fy;
-        f[3 * j + 2] -= fz;
-        drho[j] += t;
-      }
-      f[3 * i] += a0;
-      f[3 * i + 1] += a1;
-      f[3 * i + 2] += a2;
-      drho[i] += a3;
+      for (int jj = first[i]; jj < first[i + 1]; jj++) aos_pair(P[i], nb[jj], a0, a1, a2, a3);
+      add_to_i(i, a0, a1, a2, a3);
     }
   };
   // memory floor, separate arrays
@@ -174,10 +158,7 @@ int main(int argc, char **argv)
         f[3 * j + 2] -= fz;
         drho[j] += t;
       }
-      f[3 * i] += a0;
-      f[3 * i + 1] += a1;
-      f[3 * i + 2] += a2;
-      drho[i] += a3;
+      add_to_i(i, a0, a1, a2, a3);
     }
   };
   // compute floor: the pair's arithmetic on contiguous per-candidate data

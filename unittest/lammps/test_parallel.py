@@ -22,6 +22,18 @@ def poiseuille_deck(nsteps_dump="${nsteps}"):
     return text.replace("\nrun ", "\n" + dump + "run ", 1)
 
 
+def assert_same_flow(serial, a, b):
+    """The Poiseuille state b equals the serial state a within the round-off
+    bound of the rank-invariance test below (same particle order)."""
+    umax = 1.0e-4 * 1.0e-6 / (8 * 1.0e-6)
+    nsteps = int(serial.out.split("Loop time of")[1].split("for")[1].split()[0])
+    assert np.abs(a["vx"]).max() > 0.1 * umax, "the flow must have started"
+    bound = 10 * nsteps * 30 * EPS * umax
+    assert np.abs(a["vx"] - b["vx"]).max() <= bound
+    assert np.abs(a["vy"] - b["vy"]).max() <= bound
+    np.testing.assert_allclose(a["d_rho"], b["d_rho"], rtol=10 * nsteps * 30 * EPS)
+
+
 @pytest.mark.mpi
 def test_poiseuille_rank_invariance(tmp_path):
     # Ranks change only the order of the pair sums (ghosts, sorting): round-off
@@ -33,13 +45,7 @@ def test_poiseuille_rank_invariance(tmp_path):
     par = run_lmp(poiseuille_deck(), tmp_path / f"np{NP}", np_=NP, variables=v).ok()
     a, b = read_dump(tmp_path / "np1" / "state.dump"), read_dump(tmp_path / f"np{NP}" / "state.dump")
     assert len(a["id"]) == len(b["id"]) and (a["id"] == b["id"]).all(), "particles lost"
-    umax = 1.0e-4 * 1.0e-6 / (8 * 1.0e-6)
-    nsteps = int(serial.out.split("Loop time of")[1].split("for")[1].split()[0])
-    assert np.abs(a["vx"]).max() > 0.1 * umax, "the flow must have started"
-    bound = 10 * nsteps * 30 * EPS * umax
-    assert np.abs(a["vx"] - b["vx"]).max() <= bound
-    assert np.abs(a["vy"] - b["vy"]).max() <= bound
-    np.testing.assert_allclose(a["d_rho"], b["d_rho"], rtol=10 * nsteps * 30 * EPS)
+    assert_same_flow(serial, a, b)
 
 
 
@@ -68,13 +74,7 @@ def test_poiseuille_processor_grids(grid, tmp_path):
         for k in d:
             d[k] = d[k][order]
     assert np.abs(a["x"] - b["x"]).max() < 0.01 * dx and (a["type"] == b["type"]).all()
-    umax = 1.0e-4 * 1.0e-6 / (8 * 1.0e-6)
-    nsteps = int(serial.out.split("Loop time of")[1].split("for")[1].split()[0])
-    assert np.abs(a["vx"]).max() > 0.1 * umax, "the flow must have started"
-    bound = 10 * nsteps * 30 * EPS * umax
-    assert np.abs(a["vx"] - b["vx"]).max() <= bound
-    assert np.abs(a["vy"] - b["vy"]).max() <= bound
-    np.testing.assert_allclose(a["d_rho"], b["d_rho"], rtol=10 * nsteps * 30 * EPS)
+    assert_same_flow(serial, a, b)
 
 HYDRO = """
 variable dx equal 1.0e-3
