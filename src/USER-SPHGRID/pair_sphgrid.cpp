@@ -53,6 +53,35 @@ using namespace SPHGrid;
 
 static constexpr double BIG = 1.0e300;
 
+// lanes of the pair loops: the doubles of one vector register
+#if defined(__AVX512F__)
+#define SPHGRID_LANES 8
+#elif defined(__AVX__)
+#define SPHGRID_LANES 4
+#else
+#define SPHGRID_LANES 2
+#endif
+static constexpr int LANES = SPHGRID_LANES;
+
+/* ----------------------------------------------------------------------
+   The j of one i's neighbour list in blocks of one vector:
+   body(k, j, valid) for lane k. The lanes of the last block past the
+   list's end get j = i and valid = false and must add nothing. So no
+   scalar remainder loop runs (with ~15 neighbours in 2d it took half the
+   time), and per-lane sums acc[k] stay in registers to the list's end.
+------------------------------------------------------------------------- */
+
+template <class BODY> static inline void neighbor_blocks(int i, const int *jlist, int jnum, BODY &&body)
+{
+  for (int jj0 = 0; jj0 < jnum; jj0 += LANES) {
+#pragma omp simd simdlen(SPHGRID_LANES)
+    for (int k = 0; k < LANES; k++) {
+      const bool valid = jj0 + k < jnum;
+      body(k, valid ? jlist[jj0 + k] & NEIGHMASK : i, valid);
+    }
+  }
+}
+
 /* ---------------------------------------------------------------------- */
 
 PairSPHGrid::PairSPHGrid(LAMMPS *lmp) : Pair(lmp)
@@ -695,13 +724,13 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
     const Particle &pi = P[i];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    double drhoi = 0.0;
-    // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij
-    auto rate = [&](const Particle &pj, double &dv) {
-      const double vx = pi.v[0] - pj.v[0], vy = pi.v[1] - pj.v[1], vz = pi.v[2] - pj.v[2];
-      const double dx = pi.x[0] - pj.x[0] - half_dt * vx, dy = pi.x[1] - pj.x[1] - half_dt * vy,
-                   dz = pi.x[2] - pj.x[2] - half_dt * vz;
-      const double rsq = dx * dx + dy * dy + dz * dz;
+    // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij (in 2d without z)
+    auto rate = [&](const Particle &pj) {
+      const double vx = pi.v[0] - pj.v[0], vy = pi.v[1] - pj.v[1];
+      const double vz = DIM == 3 ? pi.v[2] - pj.v[2] : 0.0;
+      const double dx = pi.x[0] - pj.x[0] - half_dt * vx, dy = pi.x[1] - pj.x[1] - half_dt * vy;
+      const double dz = DIM == 3 ? pi.x[2] - pj.x[2] - half_dt * vz : 0.0;
+      const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
       double hinv, suppsq;
       if (VARH) {
         const double hbar = 0.5 * (pi.h + pj.h);
@@ -714,20 +743,21 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
       bool inside = rsq < suppsq;
       if (WALLS) inside = inside && !(pi.wall != 0.0 && pj.wall != 0.0);
       const double F = inside ? KE::gradient_factor(sqrt(rsq), hinv) : 0.0;
-      dv = (vx * dx + vy * dy + vz * dz) * F;
+      return (DIM == 3 ? vx * dx + vy * dy + vz * dz : vx * dx + vy * dy) * F;
     };
-    // the j of one i are distinct, so the updates of drho[j] do not conflict
-#pragma omp simd reduction(+ : drhoi)
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
+    double acc[LANES] = {};
+    neighbor_blocks(i, jlist, jnum, [&](int k, int j, bool valid) {
       const Particle &pj = P[j];
-      double dv;
-      rate(pj, dv);
-      drhoi += pj.m * dv;
-      // with newton off, a ghost j's share is computed by its owner
+      const double dv_j = rate(pj);    // every lane computes: a masked gather would not vectorise
+      const double dv = valid ? dv_j : 0.0;
+      acc[k] += pj.m * dv;
+      // with newton off, a ghost j's share is computed by its owner; the j
+      // of one i are distinct, so the updates of drho[j] do not conflict
       const double own_j = (newton_pair || j < nlocal) ? 1.0 : 0.0;
       drho[j] += own_j * pi.m * dv;
-    }
+    });
+    double drhoi = 0.0;
+    for (int k = 0; k < LANES; k++) drhoi += acc[k];
     drho[i] += drhoi;
   }
 }
@@ -945,7 +975,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
     // support (or a wall-wall pair) gets F = 0 and adds nothing.
     auto pair = [&](const Particle &pj, double dx, double dy, double dz, double &fx, double &fy,
                     double &fz) {
-      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
       double hbar, hinv, suppsq;
       if (VARH) {
         hbar = 0.5 * (pi.h + pj.h);
@@ -966,7 +996,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
 
       if (AV) {    // Monaghan 1992, eq. 4.1-4.2: only approaching pairs
         const double vdotr =
-            (pi.v[0] - pj.v[0]) * dx + (pi.v[1] - pj.v[1]) * dy + (pi.v[2] - pj.v[2]) * dz;
+            (pi.v[0] - pj.v[0]) * dx + (pi.v[1] - pj.v[1]) * dy + (DIM == 3 ? (pi.v[2] - pj.v[2]) * dz : 0.0);
         const double muij = hbar * vdotr / (rsq + 0.01 * hbar * hbar);
         const double cbar = 0.5 * (pi.c + pj.c);
         const double rhobar_inv = 2.0 * pi.rhoinv * pj.rhoinv / (pi.rhoinv + pj.rhoinv);
@@ -976,7 +1006,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
 
       fx = s * dx;
       fy = s * dy;
-      fz = s * dz;
+      fz = DIM == 3 ? s * dz : 0.0;
 
       if (VISC) {    // Morris et al. 1997, eq. 8; free-slip walls exert no shear
         const double on = WALLS ? 1.0 - freeslip * (pi.wall > pj.wall ? pi.wall : pj.wall) : 1.0;
@@ -986,7 +1016,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         // pointer to either: a pointer keeps GCC from vectorising the loop)
         fx += kv * (WALLS ? pi.vv[0] - pj.vv[0] : pi.v[0] - pj.v[0]);
         fy += kv * (WALLS ? pi.vv[1] - pj.vv[1] : pi.v[1] - pj.v[1]);
-        fz += kv * (WALLS ? pi.vv[2] - pj.vv[2] : pi.v[2] - pj.v[2]);
+        if (DIM == 3) fz += kv * (WALLS ? pi.vv[2] - pj.vv[2] : pi.v[2] - pj.v[2]);
       }
 
       const double mm = mi * pj.m;
@@ -996,27 +1026,38 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
     };
 
     if (!evflag) {
-      // the j of one i are distinct, so the updates of f[j] do not conflict
-#pragma omp simd reduction(+ : fxi, fyi, fzi)
-      for (int jj = 0; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
+      double accx[LANES] = {}, accy[LANES] = {}, accz[LANES] = {};
+      neighbor_blocks(i, jlist, jnum, [&](int k, int j, bool valid) {
         const Particle &pj = P[j];
         double fx, fy, fz;
-        pair(pj, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1], pi.x[2] - pj.x[2], fx, fy, fz);
-        fxi += fx;
-        fyi += fy;
-        fzi += fz;
-        // with newton off, a ghost j's share is computed by its owner
+        pair(pj, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1], DIM == 3 ? pi.x[2] - pj.x[2] : 0.0, fx, fy, fz);
+        const double on = valid ? 1.0 : 0.0;
+        fx *= on;
+        fy *= on;
+        accx[k] += fx;
+        accy[k] += fy;
+        // with newton off, a ghost j's share is computed by its owner; the
+        // j of one i are distinct, so the updates of f[j] do not conflict
         const double own_j = (newton_pair || j < nlocal) ? 1.0 : 0.0;
         f0[3 * j] -= own_j * fx;
         f0[3 * j + 1] -= own_j * fy;
-        f0[3 * j + 2] -= own_j * fz;
+        if (DIM == 3) {
+          fz *= on;
+          accz[k] += fz;
+          f0[3 * j + 2] -= own_j * fz;
+        }
+      });
+      for (int k = 0; k < LANES; k++) {
+        fxi += accx[k];
+        fyi += accy[k];
+        fzi += accz[k];
       }
     } else {
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
         const Particle &pj = P[j];
-        const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1], dz = pi.x[2] - pj.x[2];
+        const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1];
+        const double dz = DIM == 3 ? pi.x[2] - pj.x[2] : 0.0;
         double fx, fy, fz;
         pair(pj, dx, dy, dz, fx, fy, fz);
         fxi += fx;
