@@ -589,16 +589,16 @@ void PairSPHGrid::prepare_particles(int n)
     Particle &q = pd[i];
     q.x[0] = x[i][0];
     q.x[1] = x[i][1];
-    q.x[2] = x[i][2];
+    q.z = x[i][2];
     q.h = h[i];
     q.v[0] = v[i][0];
     q.v[1] = v[i][1];
-    q.v[2] = v[i][2];
+    q.vz = v[i][2];
     q.m = rmass ? rmass[i] : mass[type[i]];
     q.mu = m.mu;
     q.vv[0] = q.v[0];
     q.vv[1] = q.v[1];
-    q.vv[2] = q.v[2];
+    q.vv[2] = q.vz;
     q.wall = (wallbit && (mask[i] & wallbit)) ? 1.0 : 0.0;
   }
 }
@@ -727,9 +727,9 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
     // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij (in 2d without z)
     auto rate = [&](const Particle &pj) {
       const double vx = pi.v[0] - pj.v[0], vy = pi.v[1] - pj.v[1];
-      const double vz = DIM == 3 ? pi.v[2] - pj.v[2] : 0.0;
+      const double vz = DIM == 3 ? pi.vz - pj.vz : 0.0;
       const double dx = pi.x[0] - pj.x[0] - half_dt * vx, dy = pi.x[1] - pj.x[1] - half_dt * vy;
-      const double dz = DIM == 3 ? pi.x[2] - pj.x[2] - half_dt * vz : 0.0;
+      const double dz = DIM == 3 ? pi.z - pj.z - half_dt * vz : 0.0;
       const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
       double hinv, suppsq;
       if (VARH) {
@@ -766,40 +766,37 @@ template <int DIM, class SHAPE> void PairSPHGrid::eval_density()
 {
   using KE = KernelEval<DIM, SHAPE>;
   const double kappa = SHAPE::kappa;
-  double **x = atom->x;
-  const int *type = atom->type;
-  const double *rmass = atom->rmass, *mass = atom->mass;
-  double *rho = fix->rho();
-  const double *h = fix->h();
+  double *const rho = fix->rho();
+  const Particle *const P = pd;
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   const int newton_pair = force->newton_pair;
 
   for (int i = 0; i < nall; i++) rho[i] = 0.0;
-  for (int i = 0; i < nlocal; i++) {
-    const double mi = rmass ? rmass[i] : mass[type[i]];
-    rho[i] = mi * KE::w(0.0, 1.0 / h[i]);
-  }
+  for (int i = 0; i < nlocal; i++) rho[i] = P[i].m * KE::w(0.0, 1.0 / P[i].h);
 
   const int inum = list->inum;
   const int *ilist = list->ilist, *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2], hi = h[i];
-    const double mi = rmass ? rmass[i] : mass[type[i]];
-    const int *jlist = firstneigh[i];
+    const Particle &pi = P[i];
+    double acc[LANES] = {};
+    neighbor_blocks(i, firstneigh[i], numneigh[i], [&](int k, int j, bool valid) {
+      const Particle &pj = P[j];
+      const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1];
+      const double dz = DIM == 3 ? pi.z - pj.z : 0.0;
+      const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
+      const double hbar = 0.5 * (pi.h + pj.h);
+      const bool inside = valid && rsq < kappa * kappa * hbar * hbar;
+      const double w_j = KE::w(sqrt(rsq), 1.0 / hbar);
+      const double w = inside ? w_j : 0.0;
+      acc[k] += pj.m * w;
+      // with newton off, a ghost j's share is computed by its owner
+      const double own_j = (newton_pair || j < nlocal) ? 1.0 : 0.0;
+      rho[j] += own_j * pi.m * w;
+    });
     double rhoi = 0.0;
-    for (int jj = 0; jj < numneigh[i]; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double hbar = 0.5 * (hi + h[j]);
-      const double supp = kappa * hbar;
-      if (rsq >= supp * supp) continue;
-      const double w = KE::w(sqrt(rsq), 1.0 / hbar);
-      rhoi += (rmass ? rmass[j] : mass[type[j]]) * w;
-      if (newton_pair || j < nlocal) rho[j] += mi * w;
-    }
+    for (int k = 0; k < LANES; k++) rhoi += acc[k];
     rho[i] += rhoi;
   }
 }
@@ -996,7 +993,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
 
       if (AV) {    // Monaghan 1992, eq. 4.1-4.2: only approaching pairs
         const double vdotr =
-            (pi.v[0] - pj.v[0]) * dx + (pi.v[1] - pj.v[1]) * dy + (DIM == 3 ? (pi.v[2] - pj.v[2]) * dz : 0.0);
+            (pi.v[0] - pj.v[0]) * dx + (pi.v[1] - pj.v[1]) * dy + (DIM == 3 ? (pi.vz - pj.vz) * dz : 0.0);
         const double muij = hbar * vdotr / (rsq + 0.01 * hbar * hbar);
         const double cbar = 0.5 * (pi.c + pj.c);
         const double rhobar_inv = 2.0 * pi.rhoinv * pj.rhoinv / (pi.rhoinv + pj.rhoinv);
@@ -1016,7 +1013,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         // pointer to either: a pointer keeps GCC from vectorising the loop)
         fx += kv * (WALLS ? pi.vv[0] - pj.vv[0] : pi.v[0] - pj.v[0]);
         fy += kv * (WALLS ? pi.vv[1] - pj.vv[1] : pi.v[1] - pj.v[1]);
-        if (DIM == 3) fz += kv * (WALLS ? pi.vv[2] - pj.vv[2] : pi.v[2] - pj.v[2]);
+        if (DIM == 3) fz += kv * (WALLS ? pi.vv[2] - pj.vv[2] : pi.vz - pj.vz);
       }
 
       const double mm = mi * pj.m;
@@ -1030,7 +1027,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       neighbor_blocks(i, jlist, jnum, [&](int k, int j, bool valid) {
         const Particle &pj = P[j];
         double fx, fy, fz;
-        pair(pj, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1], DIM == 3 ? pi.x[2] - pj.x[2] : 0.0, fx, fy, fz);
+        pair(pj, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1], DIM == 3 ? pi.z - pj.z : 0.0, fx, fy, fz);
         const double on = valid ? 1.0 : 0.0;
         fx *= on;
         fy *= on;
@@ -1057,7 +1054,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         const int j = jlist[jj] & NEIGHMASK;
         const Particle &pj = P[j];
         const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1];
-        const double dz = DIM == 3 ? pi.x[2] - pj.x[2] : 0.0;
+        const double dz = DIM == 3 ? pi.z - pj.z : 0.0;
         double fx, fy, fz;
         pair(pj, dx, dy, dz, fx, fy, fz);
         fxi += fx;

@@ -90,15 +90,20 @@ class PairSPHGrid : public Pair {
   // What the pair loop reads of particle j, per local and ghost particle,
   // packed into two cache lines and refreshed every step, so that the loop
   // does no division, pow or type lookup for it and touches one record.
+  // What the pair loops read of a particle, in two cache lines: the first
+  // holds all that the 2d force and rate loops read, so that in 2d a
+  // neighbour costs one line
   struct alignas(64) Particle {
-    double x[3], h;
-    double v[3], m;
-    double prho2;     // p / rho^2
-    double rhoinv;    // 1 / rho
-    double mu;        // dynamic viscosity
-    double c;         // sound speed (artificial viscosity only)
-    double vv[3];     // velocity in the viscous term (Adami no-slip walls: extrapolated)
-    double wall;      // 1 for a particle of the wall group, else 0
+    double x[2], v[2];    // x and y of position and velocity
+    double m;
+    double prho2;         // p / rho^2
+    double rhoinv;        // 1 / rho
+    double mu;            // dynamic viscosity
+    double z, vz;         // z of position and velocity
+    double h;
+    double c;             // sound speed (artificial viscosity only)
+    double vv[3];         // velocity in the viscous term (Adami no-slip walls: extrapolated)
+    double wall;          // 1 for a particle of the wall group, else 0
   };
   Particle *pd;
 
