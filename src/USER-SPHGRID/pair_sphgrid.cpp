@@ -628,7 +628,11 @@ void PairSPHGrid::prepare_state(int n)
 namespace LAMMPS_NS {
 struct DensityCall {
   PairSPHGrid *p;
-  template <int DIM, class S> void operator()() { p->eval_density<DIM, S>(); }
+  template <int DIM, class S> void operator()()
+  {
+    if (!p->uniform_h()) p->eval_density<DIM, S, true>();
+    else p->eval_density<DIM, S, false>();
+  }
 };
 struct RateCall {
   PairSPHGrid *p;
@@ -762,10 +766,11 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
   }
 }
 
-template <int DIM, class SHAPE> void PairSPHGrid::eval_density()
+template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_density()
 {
   using KE = KernelEval<DIM, SHAPE>;
   const double kappa = SHAPE::kappa;
+  const double hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
   double *const rho = fix->rho();
   const Particle *const P = pd;
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
@@ -787,9 +792,10 @@ template <int DIM, class SHAPE> void PairSPHGrid::eval_density()
       const double dz = DIM == 3 ? pi.z - pj.z : 0.0;
       const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
       const double hbar = 0.5 * (pi.h + pj.h);
-      const bool inside = valid && rsq < kappa * kappa * hbar * hbar;
-      const double w_j = KE::w(sqrt(rsq), 1.0 / hbar);
-      const double w = inside ? w_j : 0.0;
+      const double hinv = VARH ? 1.0 / hbar : hinv_u;
+      const bool inside = rsq < (VARH ? kappa * kappa * hbar * hbar : suppsq_u);
+      const double w_j = inside ? KE::w(sqrt(rsq), hinv) : 0.0;
+      const double w = valid ? w_j : 0.0;
       acc[k] += pj.m * w;
       // with newton off, a ghost j's share is computed by its owner
       const double own_j = (newton_pair || j < nlocal) ? 1.0 : 0.0;

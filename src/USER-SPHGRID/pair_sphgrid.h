@@ -123,7 +123,7 @@ class PairSPHGrid : public Pair {
   void wall_state();
   void forces();
 
-  template <int DIM, class SHAPE> void eval_density();
+  template <int DIM, class SHAPE, bool VARH> void eval_density();
   template <int DIM, class SHAPE> void eval_wall();
   template <int DIM, class SHAPE> void call_rate();
   template <int DIM, class SHAPE, int TERMS> void eval_rate();
