@@ -45,7 +45,9 @@ def main():
           f"{fl['compute_floor_pairs_per_s']:.3g} |",
           f"| machine limit for this loop: the lower of the best memory and the compute floor | {bound:.3g} |",
           f"| pair sphgrid, measured (bench/throughput.py, Pair time) | {thr['pairs_per_s']:.3g} |", "",
-          f"The force loop runs at {100 * thr['pairs_per_s'] / bound:.0f} % of the lower floor."]
+          f"Pair sphgrid runs at {100 * thr['pairs_per_s'] / bound:.0f} % of the lower floor. It passes over "
+          "each pair twice (the continuity rate, then the forces), and the floors are for one pass: "
+          f"per pass that is {200 * thr['pairs_per_s'] / bound:.0f} %."]
     common.save("floor", {"benchmark": "floor", "floor": fl, "measured_pairs_per_s": thr["pairs_per_s"],
                           "bound_pairs_per_s": bound}, "\n".join(md) + "\n")
     print("\n".join(md))

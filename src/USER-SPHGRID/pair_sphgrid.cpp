@@ -54,12 +54,14 @@ using namespace SPHGrid;
 static constexpr double BIG = 1.0e300;
 
 // lanes of the pair loops: the doubles of one vector register
+#ifndef SPHGRID_LANES    // -DSPHGRID_LANES=N overrides (for measurements)
 #if defined(__AVX512F__)
 #define SPHGRID_LANES 8
 #elif defined(__AVX__)
 #define SPHGRID_LANES 4
 #else
 #define SPHGRID_LANES 2
+#endif
 #endif
 static constexpr int LANES = SPHGRID_LANES;
 
