@@ -20,6 +20,8 @@ include(CheckIncludeFileCXX)
 include(${LAMMPS_SOURCE_DIR}/../cmake/Modules/LAMMPSInterfacePlugin.cmake)
 # LAMMPSInterfacePlugin.cmake asks for C++11, but the LAMMPS headers need C++17
 set(CMAKE_CXX_STANDARD 17)
+# the exact compile commands, for unittest/check_vectorised.py
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

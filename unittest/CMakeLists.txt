@@ -2,7 +2,8 @@
 #   (a) GoogleTest unit tests of the kernels (no LAMMPS needed),
 #   (b) LAMMPS-driven tests with the plugin loaded (pytest, the `lammps` module and `lmp`),
 #   (c) pytest of the Python package in python/,
-#   (d) the tests of parallel code again under mpirun -np 2, 3 and 4.
+#   (d) the tests of parallel code again under mpirun -np 2, 3 and 4,
+#   (e) with GCC, a check that every pair loop is vectorised.
 # Labels: unit, lammps, python, mpi.
 
 find_package(GTest REQUIRED)
@@ -46,6 +47,13 @@ foreach(np 2 3 4)
   set_tests_properties(lammps_mpi_np${np} PROPERTIES LABELS "lammps;mpi"
     ENVIRONMENT "${SPHGRID_TEST_ENV};SPHGRID_NP=${np}")
 endforeach()
+
+# every pair loop vectorised (GCC's vectoriser report; sanitizers change what it can do)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT SPHGRID_SANITIZE)
+  add_test(NAME vectorised COMMAND ${SPHGRID_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_vectorised.py
+    ${CMAKE_BINARY_DIR}/compile_commands.json ${SPHGRID_DIR}/pair_sphgrid.cpp)
+  set_tests_properties(vectorised PROPERTIES LABELS unit)
+endif()
 
 add_test(NAME python COMMAND ${PYTEST} ${CMAKE_SOURCE_DIR}/python/tests)
 set_tests_properties(python PROPERTIES LABELS python ENVIRONMENT "${SPHGRID_TEST_ENV}")

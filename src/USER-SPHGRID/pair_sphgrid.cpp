@@ -77,7 +77,7 @@ template <class BODY> static inline void neighbor_blocks(int i, const int *jlist
 {
   for (int jj0 = 0; jj0 < jnum; jj0 += LANES) {
 #pragma omp simd simdlen(SPHGRID_LANES)
-    for (int k = 0; k < LANES; k++) {
+    for (int k = 0; k < LANES; k++) {    // SPHGRID_VECTOR_LOOP: unittest/check_vectorised.py
       const bool valid = jj0 + k < jnum;
       body(k, valid ? jlist[jj0 + k] & NEIGHMASK : i, valid);
     }
