@@ -58,8 +58,8 @@ def main(commands_json, source):
     missed = len(re.findall(here + r"missed: couldn't vectorize loop", text))
     print(f"check_vectorised: the loop at {source}:{line}: {done} instantiations vectorised, {missed} not")
     if missed or not done:
-        reasons = sorted(set(re.findall(r"pair_sphgrid\.cpp:\d+:\d+: missed: not vectorized: [^\n]*", text)))
-        print("\n".join(reasons[:20]))
+        reasons = sorted(set(re.findall(here + r"missed: not vectorized: [^\n]*", text)))
+        print("GCC's reasons:\n" + "\n".join(reasons[:20]))
         sys.exit(1)
 
 
