@@ -65,6 +65,14 @@ static constexpr double BIG = 1.0e300;
 #endif
 static constexpr int LANES = SPHGRID_LANES;
 
+// a pair function that must inline into its vector loop: a call left in the
+// loop body keeps it scalar
+#if defined(__GNUC__)
+#define SPHGRID_INLINE __attribute__((always_inline))
+#else
+#define SPHGRID_INLINE
+#endif
+
 /* ----------------------------------------------------------------------
    The j of one i's neighbour list in blocks of one vector:
    body(k, j, valid) for lane k. The lanes of the last block past the
@@ -708,64 +716,72 @@ void PairSPHGrid::density_rate()
   }
 }
 
-template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
+/* ----------------------------------------------------------------------
+   A sum over the pairs of the half list that is symmetric in i and j:
+     out_i += sum_j m_j g(i, j),  out_j += m_i g(i, j)  (g(i, j) = g(j, i))
+   the form of the summation density (g = W_ij) and of the continuity rate
+   (g = v_ij . grad_i W_ij). With newton off, a ghost j's share is left to
+   its owner.
+------------------------------------------------------------------------- */
+
+template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, G &&g)
 {
-  using KE = KernelEval<DIM, SHAPE>;
-  constexpr bool WALLS = TERMS & WALL;
-  constexpr bool VARH = TERMS & VARIABLE_H;
-  const double kappa = SHAPE::kappa;
-  double *const drho = fix->drho();
   const Particle *const P = pd;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
-  // at set-up no step is taken: the rate at the current positions
-  const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
-  const double hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
-
   const int inum = list->inum;
   const int *ilist = list->ilist, *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const Particle &pi = P[i];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij (in 2d without z)
-    auto rate = [&](const Particle &pj) {
-      const double vx = pi.v[0] - pj.v[0], vy = pi.v[1] - pj.v[1];
-      const double vz = DIM == 3 ? pi.vz - pj.vz : 0.0;
-      const double dx = pi.x[0] - pj.x[0] - half_dt * vx, dy = pi.x[1] - pj.x[1] - half_dt * vy;
-      const double dz = DIM == 3 ? pi.z - pj.z - half_dt * vz : 0.0;
-      const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
-      double hinv, suppsq;
-      if (VARH) {
-        const double hbar = 0.5 * (pi.h + pj.h);
-        hinv = 1.0 / hbar;
-        suppsq = kappa * kappa * hbar * hbar;
-      } else {
-        hinv = hinv_u;
-        suppsq = suppsq_u;
-      }
-      bool inside = rsq < suppsq;
-      if (WALLS) inside = inside && !(pi.wall != 0.0 && pj.wall != 0.0);
-      const double F = inside ? KE::gradient_factor(sqrt(rsq), hinv) : 0.0;
-      return (DIM == 3 ? vx * dx + vy * dy + vz * dz : vx * dx + vy * dy) * F;
-    };
     double acc[LANES] = {};
-    neighbor_blocks(i, jlist, jnum, [&](int k, int j, bool valid) {
+    neighbor_blocks(i, firstneigh[i], numneigh[i], [&](int k, int j, bool valid) {
       const Particle &pj = P[j];
-      const double dv_j = rate(pj);    // every lane computes: a masked gather would not vectorise
-      const double dv = valid ? dv_j : 0.0;
-      acc[k] += pj.m * dv;
-      // with newton off, a ghost j's share is computed by its owner; the j
-      // of one i are distinct, so the updates of drho[j] do not conflict
+      const double g_j = g(pi, pj);    // every lane computes: a masked gather would not vectorise
+      const double gij = valid ? g_j : 0.0;
+      acc[k] += pj.m * gij;
+      // the j of one i are distinct, so the updates of out[j] do not conflict
       const double own_j = (newton_pair || j < nlocal) ? 1.0 : 0.0;
-      drho[j] += own_j * pi.m * dv;
+      out[j] += own_j * pi.m * gij;
     });
-    double drhoi = 0.0;
-    for (int k = 0; k < LANES; k++) drhoi += acc[k];
-    drho[i] += drhoi;
+    double sum = 0.0;
+    for (int k = 0; k < LANES; k++) sum += acc[k];
+    out[i] += sum;
   }
+}
+
+template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
+{
+  using KE = KernelEval<DIM, SHAPE>;
+  constexpr bool WALLS = TERMS & WALL;
+  constexpr bool VARH = TERMS & VARIABLE_H;
+  const double kappa = SHAPE::kappa;
+  // at set-up no step is taken: the rate at the current positions
+  const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
+  const double hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
+
+  // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij (in 2d without z)
+  symmetric_pair_sum(fix->drho(), [&](const Particle &pi, const Particle &pj) SPHGRID_INLINE {
+    const double vx = pi.v[0] - pj.v[0], vy = pi.v[1] - pj.v[1];
+    const double vz = DIM == 3 ? pi.vz - pj.vz : 0.0;
+    const double dx = pi.x[0] - pj.x[0] - half_dt * vx, dy = pi.x[1] - pj.x[1] - half_dt * vy;
+    const double dz = DIM == 3 ? pi.z - pj.z - half_dt * vz : 0.0;
+    const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
+    double hinv, suppsq;
+    if (VARH) {
+      const double hbar = 0.5 * (pi.h + pj.h);
+      hinv = 1.0 / hbar;
+      suppsq = kappa * kappa * hbar * hbar;
+    } else {
+      hinv = hinv_u;
+      suppsq = suppsq_u;
+    }
+    bool inside = rsq < suppsq;
+    if (WALLS) inside = inside && !(pi.wall != 0.0 && pj.wall != 0.0);
+    const double F = inside ? KE::gradient_factor(sqrt(rsq), hinv) : 0.0;
+    return (DIM == 3 ? vx * dx + vy * dy + vz * dz : vx * dx + vy * dy) * F;
+  });
 }
 
 template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_density()
@@ -776,37 +792,19 @@ template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_density()
   double *const rho = fix->rho();
   const Particle *const P = pd;
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-  const int newton_pair = force->newton_pair;
 
   for (int i = 0; i < nall; i++) rho[i] = 0.0;
   for (int i = 0; i < nlocal; i++) rho[i] = P[i].m * KE::w(0.0, 1.0 / P[i].h);
 
-  const int inum = list->inum;
-  const int *ilist = list->ilist, *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const Particle &pi = P[i];
-    double acc[LANES] = {};
-    neighbor_blocks(i, firstneigh[i], numneigh[i], [&](int k, int j, bool valid) {
-      const Particle &pj = P[j];
-      const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1];
-      const double dz = DIM == 3 ? pi.z - pj.z : 0.0;
-      const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
-      const double hbar = 0.5 * (pi.h + pj.h);
-      const double hinv = VARH ? 1.0 / hbar : hinv_u;
-      const bool inside = rsq < (VARH ? kappa * kappa * hbar * hbar : suppsq_u);
-      const double w_j = inside ? KE::w(sqrt(rsq), hinv) : 0.0;
-      const double w = valid ? w_j : 0.0;
-      acc[k] += pj.m * w;
-      // with newton off, a ghost j's share is computed by its owner
-      const double own_j = (newton_pair || j < nlocal) ? 1.0 : 0.0;
-      rho[j] += own_j * pi.m * w;
-    });
-    double rhoi = 0.0;
-    for (int k = 0; k < LANES; k++) rhoi += acc[k];
-    rho[i] += rhoi;
-  }
+  symmetric_pair_sum(rho, [&](const Particle &pi, const Particle &pj) SPHGRID_INLINE {
+    const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1];
+    const double dz = DIM == 3 ? pi.z - pj.z : 0.0;
+    const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
+    const double hbar = 0.5 * (pi.h + pj.h);
+    const double hinv = VARH ? 1.0 / hbar : hinv_u;
+    const bool inside = rsq < (VARH ? kappa * kappa * hbar * hbar : suppsq_u);
+    return inside ? KE::w(sqrt(rsq), hinv) : 0.0;
+  });
 }
 
 /* ----------------------------------------------------------------------

@@ -123,6 +123,7 @@ class PairSPHGrid : public Pair {
   void wall_state();
   void forces();
 
+  template <class G> void symmetric_pair_sum(double *out, G &&g);
   template <int DIM, class SHAPE, bool VARH> void eval_density();
   template <int DIM, class SHAPE> void eval_wall();
   template <int DIM, class SHAPE> void call_rate();
