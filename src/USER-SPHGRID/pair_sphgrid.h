@@ -87,12 +87,11 @@ class PairSPHGrid : public Pair {
 
   FixSPHGrid *fix;
   int nmax;
-  // What the pair loop reads of particle j, per local and ghost particle,
-  // packed into two cache lines and refreshed every step, so that the loop
-  // does no division, pow or type lookup for it and touches one record.
-  // What the pair loops read of a particle, in two cache lines: the first
-  // holds all that the 2d force and rate loops read, so that in 2d a
-  // neighbour costs one line
+  // What the pair loops read of particle j, per local and ghost particle,
+  // refreshed every step, so that a loop does no division, pow or type
+  // lookup for it and touches one record of two cache lines. The first line
+  // holds all that the 2d force and rate loops read: in 2d a neighbour costs
+  // one line.
   struct alignas(64) Particle {
     double x[2], v[2];    // x and y of position and velocity
     double m;
