@@ -11,8 +11,8 @@ run terms.py
 run grid.py
 run scaling.py --dim 2
 run scaling.py --dim 3
-run speed.py --dim 2 --steps 300
-run speed.py --dim 3 --n 16 24 32
+run speed.py --dim 2 --steps 300 --rounds 7
+run speed.py --dim 3 --n 16 24 32 --rounds 7
 run rheo.py
 run throughput.py --perf
 run floor.py
