@@ -48,8 +48,10 @@ foreach(np 2 3 4)
     ENVIRONMENT "${SPHGRID_TEST_ENV};SPHGRID_NP=${np}")
 endforeach()
 
-# every pair loop vectorised (GCC's vectoriser report; sanitizers change what it can do)
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT SPHGRID_SANITIZE)
+# every pair loop vectorised (GCC's vectoriser report), for a build for this
+# CPU: plain x86-64 (SSE2) has no vector selects and stays scalar, and
+# sanitizers change what the vectoriser can do
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND SPHGRID_NATIVE AND NOT SPHGRID_SANITIZE)
   add_test(NAME vectorised COMMAND ${SPHGRID_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_vectorised.py
     ${CMAKE_BINARY_DIR}/compile_commands.json ${SPHGRID_DIR}/pair_sphgrid.cpp)
   set_tests_properties(vectorised PROPERTIES LABELS unit)
