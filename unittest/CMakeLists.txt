@@ -49,8 +49,8 @@ foreach(np 2 3 4)
 endforeach()
 
 # every pair loop vectorised (GCC's vectoriser report), for a build for this
-# CPU: plain x86-64 (SSE2) has no vector selects and stays scalar, and
-# sanitizers change what the vectoriser can do
+# CPU (GCC 12 vectorises them for AVX-512; for AVX2 or plain x86-64 they stay
+# scalar); sanitizers change what the vectoriser can do
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND SPHGRID_NATIVE AND NOT SPHGRID_SANITIZE)
   add_test(NAME vectorised COMMAND ${SPHGRID_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_vectorised.py
     ${CMAKE_BINARY_DIR}/compile_commands.json ${SPHGRID_DIR}/pair_sphgrid.cpp)
