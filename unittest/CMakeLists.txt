@@ -50,8 +50,14 @@ endforeach()
 
 # every pair loop vectorised (GCC's vectoriser report), for a build for this
 # CPU (GCC 12 vectorises them for AVX-512; for AVX2 or plain x86-64 they stay
-# scalar); sanitizers change what the vectoriser can do
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND SPHGRID_NATIVE AND NOT SPHGRID_SANITIZE)
+# scalar, so the check runs where -march=native has AVX-512); sanitizers
+# change what the vectoriser can do
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_FLAGS -march=native)
+check_cxx_source_compiles("#ifndef __AVX512F__\n#error no AVX-512\n#endif\nint main() { return 0; }"
+  SPHGRID_NATIVE_AVX512)
+unset(CMAKE_REQUIRED_FLAGS)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND SPHGRID_NATIVE AND SPHGRID_NATIVE_AVX512 AND NOT SPHGRID_SANITIZE)
   add_test(NAME vectorised COMMAND ${SPHGRID_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_vectorised.py
     ${CMAKE_BINARY_DIR}/compile_commands.json ${SPHGRID_DIR}/pair_sphgrid.cpp)
   set_tests_properties(vectorised PROPERTIES LABELS unit)
