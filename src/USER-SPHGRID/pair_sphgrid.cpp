@@ -976,8 +976,9 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
     // One pair: the force on i (fx, fy, fz).
     // Branch-free, so that the loop below vectorises: a pair outside the
     // support (or a wall-wall pair) gets F = 0 and adds nothing.
-    auto pair = [&](const Particle &pj, double dx, double dy, double dz, double &fx, double &fy,
-                    double &fz) {
+    // weight: 1 for a pair of the list, 0 for a block lane past its end
+    auto pair = [&](const Particle &pj, double dx, double dy, double dz, double weight, double &fx,
+                    double &fy, double &fz) {
       const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
       double hbar, hinv, suppsq;
       if (VARH) {
@@ -1022,7 +1023,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         if (DIM == 3) fz += kv * (WALLS ? pi.vv[2] - pj.vv[2] : pi.vz - pj.vz);
       }
 
-      const double mm = mi * pj.m;
+      const double mm = weight * mi * pj.m;
       fx *= mm;
       fy *= mm;
       fz *= mm;
@@ -1033,10 +1034,8 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       neighbor_blocks(i, jlist, jnum, [&](int k, int j, bool valid) {
         const Particle &pj = P[j];
         double fx, fy, fz;
-        pair(pj, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1], DIM == 3 ? pi.z - pj.z : 0.0, fx, fy, fz);
-        const double on = valid ? 1.0 : 0.0;
-        fx *= on;
-        fy *= on;
+        pair(pj, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1], DIM == 3 ? pi.z - pj.z : 0.0,
+             valid ? 1.0 : 0.0, fx, fy, fz);
         accx[k] += fx;
         accy[k] += fy;
         // with newton off, a ghost j's share is computed by its owner; the
@@ -1045,7 +1044,6 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         f0[3 * j] -= own_j * fx;
         f0[3 * j + 1] -= own_j * fy;
         if (DIM == 3) {
-          fz *= on;
           accz[k] += fz;
           f0[3 * j + 2] -= own_j * fz;
         }
@@ -1062,7 +1060,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1];
         const double dz = DIM == 3 ? pi.z - pj.z : 0.0;
         double fx, fy, fz;
-        pair(pj, dx, dy, dz, fx, fy, fz);
+        pair(pj, dx, dy, dz, 1.0, fx, fy, fz);
         fxi += fx;
         fyi += fy;
         fzi += fz;
