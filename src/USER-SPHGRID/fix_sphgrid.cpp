@@ -497,6 +497,14 @@ void FixSPHGrid::set_timestep(double dt)
   if (!(dt > 0.0) || dt < dtmin)
     error->all(FLERR, "fix sphgrid: the adaptive time step {:.6g} fell below dtmin {:.6g} at step "
                "{} ({} limit)", dt, dtmin, update->ntimestep, last.which());
+  // a step so far below the CFL limit that LAMMPS's largest step count would
+  // not advance the flow by one CFL step: a limit out of all physical range
+  // (an absurd viscosity or force), not a run to wait for
+  if (last.cfl < BIG && dt * (double) MAXBIGINT < last.cfl)
+    error->all(FLERR, "fix sphgrid: the adaptive time step {:.6g} ({} limit) is {:.3g} times the "
+               "CFL limit {:.6g}: no run of LAMMPS's largest step count would reach one CFL step; "
+               "check the viscosity (pair_coeff mu), the forces and h", dt, last.which(),
+               dt / last.cfl, last.cfl);
   if (dt == update->dt) return;
   laststep = update->ntimestep;
   update->update_time();

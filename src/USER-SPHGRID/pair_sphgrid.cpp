@@ -720,8 +720,8 @@ void PairSPHGrid::density_rate()
    A sum over the pairs of the half list that is symmetric in i and j:
      out_i += sum_j m_j g(i, j),  out_j += m_i g(i, j)  (g(i, j) = g(j, i))
    the form of the summation density (g = W_ij) and of the continuity rate
-   (g = v_ij . grad_i W_ij). With newton off, a ghost j's share is left to
-   its owner.
+   (g = v_ij . grad_i W_ij); g(pi, pj, valid) is 0 where valid is false.
+   With newton off, a ghost j's share is left to its owner.
 ------------------------------------------------------------------------- */
 
 template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, G &&g)
@@ -738,8 +738,9 @@ template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, G &&g)
     double acc[LANES] = {};
     neighbor_blocks(i, firstneigh[i], numneigh[i], [&](int k, int j, bool valid) {
       const Particle &pj = P[j];
-      const double g_j = g(pi, pj);    // every lane computes: a masked gather would not vectorise
-      const double gij = valid ? g_j : 0.0;
+      // every lane computes (a masked gather would not vectorise); g is 0 for
+      // a lane past the list's end
+      const double gij = g(pi, pj, valid);
       acc[k] += pj.m * gij;
       // the j of one i are distinct, so the updates of out[j] do not conflict
       const double own_j = (newton_pair || j < nlocal) ? 1.0 : 0.0;
@@ -762,7 +763,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
   const double hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
 
   // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij (in 2d without z)
-  symmetric_pair_sum(fix->drho(), [&](const Particle &pi, const Particle &pj) SPHGRID_INLINE {
+  symmetric_pair_sum(fix->drho(), [&](const Particle &pi, const Particle &pj, bool valid) SPHGRID_INLINE {
     const double vx = pi.v[0] - pj.v[0], vy = pi.v[1] - pj.v[1];
     const double vz = DIM == 3 ? pi.vz - pj.vz : 0.0;
     const double dx = pi.x[0] - pj.x[0] - half_dt * vx, dy = pi.x[1] - pj.x[1] - half_dt * vy;
@@ -777,9 +778,9 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
       hinv = hinv_u;
       suppsq = suppsq_u;
     }
-    bool inside = rsq < suppsq;
+    bool inside = valid & (rsq < suppsq);
     if (WALLS) inside = inside && !(pi.wall != 0.0 && pj.wall != 0.0);
-    const double F = inside ? KE::gradient_factor(sqrt(rsq), hinv) : 0.0;
+    const double F = inside ? KE::gradient_factor_inside(sqrt(rsq), hinv) : 0.0;
     return (DIM == 3 ? vx * dx + vy * dy + vz * dz : vx * dx + vy * dy) * F;
   });
 }
@@ -796,14 +797,15 @@ template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_density()
   for (int i = 0; i < nall; i++) rho[i] = 0.0;
   for (int i = 0; i < nlocal; i++) rho[i] = P[i].m * KE::w(0.0, 1.0 / P[i].h);
 
-  symmetric_pair_sum(rho, [&](const Particle &pi, const Particle &pj) SPHGRID_INLINE {
+  symmetric_pair_sum(rho, [&](const Particle &pi, const Particle &pj, bool valid) SPHGRID_INLINE {
     const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1];
     const double dz = DIM == 3 ? pi.z - pj.z : 0.0;
     const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
     const double hbar = 0.5 * (pi.h + pj.h);
     const double hinv = VARH ? 1.0 / hbar : hinv_u;
     const bool inside = rsq < (VARH ? kappa * kappa * hbar * hbar : suppsq_u);
-    return inside ? KE::w(sqrt(rsq), hinv) : 0.0;
+    const double W = inside ? KE::w_inside(sqrt(rsq), hinv) : 0.0;
+    return valid ? W : 0.0;    // (valid folded into inside leaves 4 variants scalar)
   });
 }
 
@@ -992,11 +994,14 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       }
       bool inside = rsq < suppsq;
       if (WALLS) inside = inside && !(pi.wall != 0.0 && pj.wall != 0.0);    // walls do not act on walls
-      // grad_i W_ij = F (x_i - x_j)
-      const double F = inside ? KE::gradient_factor(sqrt(rsq), hinv) : 0.0;
+      // grad_i W_ij = F (x_i - x_j). F comes last (after a square root and
+      // the kernel's polynomial): everything else is computed beside it, and
+      // F enters with one multiplication,
+      //   f = (m_i m_j) F (press (x_i - x_j) + K v_ij)
+      const double F = inside ? KE::gradient_factor_inside(sqrt(rsq), hinv) : 0.0;
 
-      // pressure (Monaghan 1992, eq. 3.3): s (x_i - x_j) per unit m_j
-      double s = -(pi.prho2 + pj.prho2) * F;
+      // pressure (Monaghan 1992, eq. 3.3)
+      double press = -(pi.prho2 + pj.prho2);
 
       if (AV) {    // Monaghan 1992, eq. 4.1-4.2: only approaching pairs
         const double vdotr =
@@ -1005,28 +1010,28 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         const double cbar = 0.5 * (pi.c + pj.c);
         const double rhobar_inv = 2.0 * pi.rhoinv * pj.rhoinv / (pi.rhoinv + pj.rhoinv);
         const double piij = (-alpha * cbar * muij + beta * muij * muij) * rhobar_inv;
-        s -= (vdotr < 0.0 ? piij : 0.0) * F;
+        press -= vdotr < 0.0 ? piij : 0.0;
       }
 
-      fx = s * dx;
-      fy = s * dy;
-      fz = DIM == 3 ? s * dz : 0.0;
+      fx = press * dx;
+      fy = press * dy;
+      fz = DIM == 3 ? press * dz : 0.0;
 
       if (VISC) {    // Morris et al. 1997, eq. 8; free-slip walls exert no shear
         const double on = WALLS ? 1.0 - freeslip * (pi.wall > pj.wall ? pi.wall : pj.wall) : 1.0;
         const double eta2hsq = VARH ? visc_eta2 * hbar * hbar : eta2hsq_u;
-        const double kv = on * (pi.mu + pj.mu) * F * rsq * pi.rhoinv * pj.rhoinv / (rsq + eta2hsq);
+        const double K = on * (pi.mu + pj.mu) * pi.rhoinv * pj.rhoinv * rsq / (rsq + eta2hsq);
         // without walls the viscous velocity is the velocity (values, not a
         // pointer to either: a pointer keeps GCC from vectorising the loop)
-        fx += kv * (WALLS ? pi.vv[0] - pj.vv[0] : pi.v[0] - pj.v[0]);
-        fy += kv * (WALLS ? pi.vv[1] - pj.vv[1] : pi.v[1] - pj.v[1]);
-        if (DIM == 3) fz += kv * (WALLS ? pi.vv[2] - pj.vv[2] : pi.vz - pj.vz);
+        fx += K * (WALLS ? pi.vv[0] - pj.vv[0] : pi.v[0] - pj.v[0]);
+        fy += K * (WALLS ? pi.vv[1] - pj.vv[1] : pi.v[1] - pj.v[1]);
+        if (DIM == 3) fz += K * (WALLS ? pi.vv[2] - pj.vv[2] : pi.vz - pj.vz);
       }
 
-      const double mm = weight * mi * pj.m;
-      fx *= mm;
-      fy *= mm;
-      fz *= mm;
+      const double g = (weight * mi * pj.m) * F;
+      fx *= g;
+      fy *= g;
+      fz *= g;
     };
 
     if (!evflag) {

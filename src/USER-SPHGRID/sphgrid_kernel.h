@@ -28,31 +28,29 @@ namespace SPHGrid {
 
   static constexpr double MY_PI_ = 3.14159265358979323846;
 
-  // Each shape gives f(q), f'(q)/q (so that grad_i W = sigma/h^(d+2) * f'(q)/q * r_ij)
-  // and sigma_d for d = 2, 3. f'(q)/q is bounded at q = 0 for every shape.
+  // Each shape gives, for q < kappa, f(q) = f_inside(q) and
+  // f'(q)/q = dfq_scale * dfq_inside(q)
+  // (so that grad_i W = sigma/h^(d+2) * f'(q)/q * r_ij) and sigma_d for
+  // d = 2, 3. f'(q)/q is bounded at q = 0 for every shape. The _inside
+  // forms check no support: the pair loops have checked it. The constant factor
+  // dfq_scale is folded into sigma / h^(d+2) once, outside the loop.
 
   struct CubicSpline {
     static constexpr double kappa = 2.0;
     static constexpr const char *name = "cubic";
     static constexpr double sigma2 = 10.0 / (7.0 * MY_PI_);
     static constexpr double sigma3 = 1.0 / MY_PI_;
-    static inline double f(double q)
+    static inline double f_inside(double q)
     {
-      if (q < 1.0) return 1.0 - 1.5 * q * q + 0.75 * q * q * q;
-      if (q < 2.0) {
-        const double t = 2.0 - q;
-        return 0.25 * t * t * t;
-      }
-      return 0.0;
+      const double t = 2.0 - q;
+      return q < 1.0 ? 1.0 - 1.5 * q * q + 0.75 * q * q * q : 0.25 * t * t * t;
     }
-    static inline double dfq(double q)
+    static constexpr double dfq_scale = 1.0;
+    static inline double dfq_inside(double q)
     {
       if (q < 1.0) return -3.0 + 2.25 * q;
-      if (q < 2.0) {
-        const double t = 2.0 - q;
-        return -0.75 * t * t / q;
-      }
-      return 0.0;
+      const double t = 2.0 - q;
+      return -0.75 * t * t / q;
     }
   };
 
@@ -63,8 +61,9 @@ namespace SPHGrid {
     static constexpr double sigma3 = 1.0 / (120.0 * MY_PI_);
     static inline double p5(double t) { return t > 0.0 ? t * t * t * t * t : 0.0; }
     static inline double p4(double t) { return t > 0.0 ? t * t * t * t : 0.0; }
-    static inline double f(double q) { return p5(3.0 - q) - 6.0 * p5(2.0 - q) + 15.0 * p5(1.0 - q); }
-    static inline double dfq(double q)
+    static inline double f_inside(double q) { return p5(3.0 - q) - 6.0 * p5(2.0 - q) + 15.0 * p5(1.0 - q); }
+    static constexpr double dfq_scale = 1.0;
+    static inline double dfq_inside(double q)
     {
       // f'(q)/q; near q = 0 the three terms cancel to O(q), so use the limit f''(0) = -120
       if (q < 1.0e-8) return -120.0;
@@ -77,17 +76,16 @@ namespace SPHGrid {
     static constexpr const char *name = "wendland/c2";
     static constexpr double sigma2 = 7.0 / (4.0 * MY_PI_);
     static constexpr double sigma3 = 21.0 / (16.0 * MY_PI_);
-    static inline double f(double q)
+    static inline double f_inside(double q)
     {
-      if (q >= 2.0) return 0.0;
       const double t = 1.0 - 0.5 * q, t2 = t * t;
       return t2 * t2 * (2.0 * q + 1.0);
     }
-    static inline double dfq(double q)
+    static constexpr double dfq_scale = -5.0;
+    static inline double dfq_inside(double q)
     {
-      if (q >= 2.0) return 0.0;
       const double t = 1.0 - 0.5 * q;
-      return -5.0 * t * t * t;
+      return t * t * t;
     }
   };
 
@@ -96,17 +94,16 @@ namespace SPHGrid {
     static constexpr const char *name = "wendland/c4";
     static constexpr double sigma2 = 9.0 / (4.0 * MY_PI_);
     static constexpr double sigma3 = 495.0 / (256.0 * MY_PI_);
-    static inline double f(double q)
+    static inline double f_inside(double q)
     {
-      if (q >= 2.0) return 0.0;
       const double t = 1.0 - 0.5 * q, t2 = t * t, t6 = t2 * t2 * t2;
       return t6 * (35.0 / 12.0 * q * q + 3.0 * q + 1.0);
     }
-    static inline double dfq(double q)
+    static constexpr double dfq_scale = -14.0 / 3.0;
+    static inline double dfq_inside(double q)
     {
-      if (q >= 2.0) return 0.0;
       const double t = 1.0 - 0.5 * q, t2 = t * t;
-      return -14.0 / 3.0 * (1.0 + 2.5 * q) * t2 * t2 * t;
+      return (1.0 + 2.5 * q) * (t2 * t2 * t);
     }
   };
 
@@ -118,11 +115,21 @@ namespace SPHGrid {
       return (DIM == 2) ? hinv * hinv : hinv * hinv * hinv;
     }
     // W(r, h)
-    static inline double w(double r, double hinv) { return sigma * hpow(hinv) * SHAPE::f(r * hinv); }
+    static inline double w(double r, double hinv) { return r * hinv < SHAPE::kappa ? w_inside(r, hinv) : 0.0; }
+    // W for r inside the support, what the pair loops call after their own support test
+    static inline double w_inside(double r, double hinv) { return sigma * hpow(hinv) * SHAPE::f_inside(r * hinv); }
     // (dW/dr) / r, so that grad_i W_ij = gradient_factor * (x_i - x_j)
     static inline double gradient_factor(double r, double hinv)
     {
-      return sigma * hpow(hinv) * hinv * hinv * SHAPE::dfq(r * hinv);
+      return r * hinv < SHAPE::kappa ? gradient_factor_inside(r, hinv) : 0.0;
+    }
+    // the same for r inside the support (r < kappa h): what the pair loops
+    // call after their own support test. sigma * dfq_scale is a constant and
+    // (for one h) the factor of h a loop invariant: one multiplication per
+    // pair besides the shape's polynomial
+    static inline double gradient_factor_inside(double r, double hinv)
+    {
+      return sigma * SHAPE::dfq_scale * (hpow(hinv) * hinv * hinv) * SHAPE::dfq_inside(r * hinv);
     }
   };
 

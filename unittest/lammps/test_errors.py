@@ -84,9 +84,9 @@ CASES = {
     "fix-safety": (deck(fix="h 0.0013 safety 1.5"), "fix sphgrid safety 1.5: the safety factor must be in (0, 1]"),
     "fix-dtmax": (deck(fix="h 0.0013 dtmax 0"), "fix sphgrid dtmax 0: the value must be > 0"),
     "fix-dtmin-dtmax": (deck(fix="h 0.0013 dtmin 1 dtmax 0.1"), "fix sphgrid dtmin 1 is larger than dtmax 0.1"),
-    # an absurd viscosity: the adaptive step shrinks to ~1e-304 and the state overflows; a clean stop
+    # an absurd viscosity: the adaptive step would shrink to ~1e-304; a clean stop, at set-up
     "fix-adaptive-absurd-viscosity": (deck(coeff="* * tait 1000.0 10.0 7.0 mu 1e300", fix="h 0.0013 adaptive yes"),
-                                      "has a position, velocity or density that is not a finite number"),
+                                      "(viscous limit) is 6.5e-300 times the CFL limit 3.25e-05: no run of LAMMPS's largest step count would reach one CFL step"),
     "fix-densitylimit": (deck(fix="h 0.0013 densitylimit 0"), "fix sphgrid densitylimit 0: the largest allowed |rho/rho0 - 1| must be > 0"),
     "fix-check": (deck(fix="h 0.0013 check -2"), "fix sphgrid check -2: use a step interval >= 1, or 0 for no checks"),
     "fix-keyword": (deck(fix="h 0.0013 integrator rk4"), "Unknown fix sphgrid keyword 'integrator': use h, adaptive"),
