@@ -8,7 +8,7 @@ cd "$(dirname "$0")"
 py=../.venv/bin/python
 run() { echo "== bench/$*"; "$py" "$@"; }
 run terms.py
-run blocks.py
+run windows.py
 run grid.py
 run scaling.py --dim 2
 run scaling.py --dim 3

@@ -3,11 +3,11 @@
 GCC drops vectorisation silently: a pointer select, a short-circuit '&&'
 or a masked gather in the loop body turns a pair loop scalar without a
 warning (96 of 160 loop variants once, the summation density loop too).
-Every pair loop runs through neighbor_blocks() in pair_sphgrid.cpp, whose
-inner loop carries the marker SPHGRID_VECTOR_LOOP. This script compiles
-pair_sphgrid.cpp with the build's own command (compile_commands.json) and
-GCC's vectoriser report, and fails if any instantiation of that loop was
-not vectorised.
+Every pair loop runs through for_neighbors() in pair_sphgrid.cpp, whose
+two inner loops (the windows and the gathered blocks) carry the marker
+SPHGRID_VECTOR_LOOP. This script compiles pair_sphgrid.cpp with the build's
+own command (compile_commands.json) and GCC's vectoriser report, and fails
+if any instantiation of a marked loop was not vectorised.
 
     python check_vectorised.py build/compile_commands.json src/USER-SPHGRID/pair_sphgrid.cpp
 """
@@ -29,9 +29,8 @@ def main(commands_json, source):
         sys.exit(f"check_vectorised: {source} is not in {commands_json}")
     with open(source) as f:
         lines = [n for n, text in enumerate(f, 1) if "SPHGRID_VECTOR_LOOP" in text]
-    if len(lines) != 1:
-        sys.exit(f"check_vectorised: expected one SPHGRID_VECTOR_LOOP marker in {source}, found {len(lines)}")
-    line = lines[0]
+    if not lines:
+        sys.exit(f"check_vectorised: no SPHGRID_VECTOR_LOOP marker in {source}")
 
     args = shlex.split(entry["command"]) if "command" in entry else list(entry["arguments"])
     with tempfile.TemporaryDirectory() as tmp:
@@ -53,15 +52,18 @@ def main(commands_json, source):
             text = f.read()
 
     # GCC names the loop by its header line or the first line of its body
-    here = re.escape(os.path.basename(source)) + rf":(?:{line}|{line + 1}):\d+: "
-    done = len(re.findall(here + r"optimized: loop vectorized", text))
-    missed = len(re.findall(here + r"missed: couldn't vectorize loop", text))
-    print(f"check_vectorised: the loop at {source}:{line}: {done} instantiations vectorised, {missed} not")
-    if missed or not done:
-        reasons = sorted(set(re.findall(here + r"missed: not vectorized: [^\n]*", text)))
-        print("GCC's reasons:\n" + "\n".join(reasons[:20]))
+    failed = False
+    for line in lines:
+        here = re.escape(os.path.basename(source)) + rf":(?:{line}|{line + 1}):\d+: "
+        done = len(re.findall(here + r"optimized: loop vectorized", text))
+        missed = len(re.findall(here + r"missed: couldn't vectorize loop", text))
+        print(f"check_vectorised: the loop at {source}:{line}: {done} instantiations vectorised, {missed} not")
+        if missed or not done:
+            reasons = sorted(set(re.findall(here + r"missed: not vectorized: [^\n]*", text)))
+            print("GCC's reasons:\n" + "\n".join(reasons[:20]))
+            failed = True
+    if failed:
         sys.exit(1)
-
 
 if __name__ == "__main__":
     if len(sys.argv) != 3:

@@ -46,6 +46,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 using namespace LAMMPS_NS;
@@ -74,20 +75,50 @@ static constexpr int LANES = SPHGRID_LANES;
 #endif
 
 /* ----------------------------------------------------------------------
-   The j of one i's neighbour list in blocks of one vector:
-   body(k, j, valid) for lane k. The lanes of the last block past the
-   list's end get j = i and valid = false and must add nothing. So no
-   scalar remainder loop runs (with ~15 neighbours in 2d it took half the
-   time), and per-lane sums acc[k] stay in registers to the list's end.
+   The j of one i's neighbour list (build_windows()): body(k, j, valid) for
+   lane k, first over the windows, j = first + k, then over the j of the
+   sparse windows in blocks of LANES, j = rest[...]. valid is false for a
+   lane without a pair of the list (which gets j = i in a block past the
+   rest's end), and such a lane must add nothing. The LANES j of a window are
+   consecutive, so a column loads as one vector and a sum column updates as
+   one; a block gathers. Per-lane sums acc[k] stay in registers to the
+   list's end; no scalar remainder loop runs.
 ------------------------------------------------------------------------- */
 
-template <class BODY> static inline void neighbor_blocks(int i, const int *jlist, int jnum, BODY &&body)
+#ifndef SPHGRID_WINDOW_MIN    // -DSPHGRID_WINDOW_MIN=N overrides (for measurements)
+#define SPHGRID_WINDOW_MIN 3
+#endif
+// a window holds at least this many pairs; the j of sparser ones are gathered
+static constexpr int WINDOW_MIN = SPHGRID_WINDOW_MIN;
+
+namespace {
+// a lane's bit in a window's mask (an array, not 1 << k: GCC does not
+// vectorise the loop over a variable shift)
+const int LANE_BIT[8] = {1, 2, 4, 8, 16, 32, 64, 128};
+}    // namespace
+static_assert(SPHGRID_LANES <= 8, "a window's lanes are the 8 bits of an unsigned char");
+
+template <class BODY> SPHGRID_INLINE inline void PairSPHGrid::for_neighbors(int ii, int i, BODY &&body) const
 {
-  for (int jj0 = 0; jj0 < jnum; jj0 += LANES) {
+  // (locals, not members: a member read in the loop becomes a masked load of
+  // a pointer, which keeps GCC from vectorising it)
+  const int *const first = win_first, *const rest = rest_j;
+  const unsigned char *const bits = win_bits;
+  const int e1 = win_start[ii + 1];
+  for (int e = win_start[ii]; e < e1; e++) {
+    const int j0 = first[e];
+    const int b = bits[e];
 #pragma omp simd simdlen(SPHGRID_LANES)
     for (int k = 0; k < LANES; k++) {    // SPHGRID_VECTOR_LOOP: unittest/check_vectorised.py
-      const bool valid = jj0 + k < jnum;
-      body(k, valid ? jlist[jj0 + k] & NEIGHMASK : i, valid);
+      body(k, j0 + k, (b & LANE_BIT[k]) != 0);
+    }
+  }
+  const int r1 = rest_start[ii + 1];
+  for (int q0 = rest_start[ii]; q0 < r1; q0 += LANES) {
+#pragma omp simd simdlen(SPHGRID_LANES)
+    for (int k = 0; k < LANES; k++) {    // SPHGRID_VECTOR_LOOP: unittest/check_vectorised.py
+      const bool valid = q0 + k < r1;
+      body(k, valid ? rest[q0 + k] : i, valid);
     }
   }
 }
@@ -121,8 +152,13 @@ PairSPHGrid::PairSPHGrid(LAMMPS *lmp) : Pair(lmp)
   binsize_set = 0.0;
   fix = nullptr;
   nmax = 0;
-  pd = nullptr;
+  col = nullptr;
   h_min = 0.0;
+  win_start = win_first = rest_start = rest_j = nullptr;
+  win_bits = nullptr;
+  win_start_max = win_max = rest_max = 0;
+  win_ncalls = -1;
+  win_pairs = 0;
 
   wallsum = vwall = nullptr;
   stage = COMM_RHO;
@@ -139,7 +175,12 @@ PairSPHGrid::~PairSPHGrid()
     delete[] htype;
     delete[] htype_mean;
   }
-  memory->sfree(pd);
+  memory->destroy(col);
+  memory->destroy(win_start);
+  memory->destroy(win_first);
+  memory->destroy(win_bits);
+  memory->destroy(rest_start);
+  memory->destroy(rest_j);
   memory->destroy(wallsum);
   memory->destroy(vwall);
   delete[] wallgroup_name;
@@ -392,6 +433,7 @@ void PairSPHGrid::init_style()
   }
 
   fix->init_state(this);
+  win_ncalls = -1;    // a new run's lists: Neighbor::init() restarts ncalls
 
   h_statistics();
 
@@ -539,10 +581,10 @@ double PairSPHGrid::init_one(int i, int j)
 
 void PairSPHGrid::grow(int n)
 {
-  if (n <= nmax) return;
+  if (n <= nmax && col) return;
   nmax = atom->nmax > n ? atom->nmax : n;
-  memory->sfree(pd);
-  pd = (Particle *) memory->smalloc((bigint) nmax * sizeof(Particle), "pair:pd");
+  memory->destroy(col);
+  memory->create(col, NCOLUMNS, nmax + LANES, "pair:col");
   if (wall_mode != NO_WALL) {
     memory->destroy(wallsum);
     memory->destroy(vwall);
@@ -558,11 +600,15 @@ void PairSPHGrid::compute(int eflag, int vflag)
   ev_init(eflag, vflag);
 
   const int nall = atom->nlocal + atom->nghost;
-  if (nall > nmax || (wall_mode != NO_WALL && !wallsum)) {
+  if (nall > nmax || !col || (wall_mode != NO_WALL && !wallsum)) {
     nmax = 0;
     grow(nall);
   }
 
+  if (win_ncalls != neighbor->ncalls) {
+    build_windows();
+    if (update->setupflag) window_statistics();
+  }
   prepare_particles(nall);
 
   // rho^{n+1}: by summation, or the continuity rate at this step's midpoint,
@@ -594,23 +640,22 @@ void PairSPHGrid::prepare_particles(int n)
   double **x = atom->x, **v = atom->v;
   const double *h = fix->h();
   const int *mask = atom->mask;
+  double **c = col;
   for (int i = 0; i < n; i++) {
-    const Material &m = mat[type[i]];
-    Particle &q = pd[i];
-    q.x[0] = x[i][0];
-    q.x[1] = x[i][1];
-    q.z = x[i][2];
-    q.h = h[i];
-    q.v[0] = v[i][0];
-    q.v[1] = v[i][1];
-    q.vz = v[i][2];
-    q.m = rmass ? rmass[i] : mass[type[i]];
-    q.mu = m.mu;
-    q.vv[0] = q.v[0];
-    q.vv[1] = q.v[1];
-    q.vv[2] = q.vz;
-    q.wall = (wallbit && (mask[i] & wallbit)) ? 1.0 : 0.0;
+    c[CX][i] = x[i][0];
+    c[CY][i] = x[i][1];
+    c[CZ][i] = x[i][2];
+    c[CVX][i] = c[CVVX][i] = v[i][0];
+    c[CVY][i] = c[CVVY][i] = v[i][1];
+    c[CVZ][i] = c[CVVZ][i] = v[i][2];
+    c[CM][i] = rmass ? rmass[i] : mass[type[i]];
+    c[CMU][i] = mat[type[i]].mu;
+    c[CH][i] = h[i];
+    c[CWALL][i] = (wallbit && (mask[i] & wallbit)) ? 1.0 : 0.0;
   }
+  // a window's lanes past the last particle read zeros
+  for (int k = 0; k < NCOLUMNS; k++)
+    for (int i = n; i < n + LANES; i++) c[k][i] = 0.0;
 }
 
 // the pressure and what the force loop reads of the density, from rho^{n+1}
@@ -620,15 +665,124 @@ void PairSPHGrid::prepare_state(int n)
   const double *rho = fix->rho();
   double *p = fix->pressure();
   const bool av = av_alpha > 0.0 || av_beta > 0.0;
+  double *const prho2 = col[CPRHO2], *const rhoinv = col[CRHOINV], *const cs = col[CC];
   for (int i = 0; i < n; i++) {
     const Material &m = mat[type[i]];
-    Particle &q = pd[i];
     const double r = rho[i];
     p[i] = m.pressure(r);
-    q.rhoinv = 1.0 / r;
-    q.prho2 = p[i] * q.rhoinv * q.rhoinv;
-    q.c = av ? m.sound_speed(r) : 0.0;
+    rhoinv[i] = 1.0 / r;
+    prho2[i] = p[i] * rhoinv[i] * rhoinv[i];
+    cs[i] = av ? m.sound_speed(r) : 0.0;
   }
+}
+
+SPHGRID_INLINE inline PairSPHGrid::Particle PairSPHGrid::particle(int i) const
+{
+  Particle q;
+  q.x[0] = col[CX][i];
+  q.x[1] = col[CY][i];
+  q.z = col[CZ][i];
+  q.v[0] = col[CVX][i];
+  q.v[1] = col[CVY][i];
+  q.vz = col[CVZ][i];
+  q.m = col[CM][i];
+  q.prho2 = col[CPRHO2][i];
+  q.rhoinv = col[CRHOINV][i];
+  q.mu = col[CMU][i];
+  q.h = col[CH][i];
+  q.c = col[CC][i];
+  q.vv[0] = col[CVVX][i];
+  q.vv[1] = col[CVVY][i];
+  q.vv[2] = col[CVVZ][i];
+  q.wall = col[CWALL][i];
+  return q;
+}
+
+/* ----------------------------------------------------------------------
+   the windows of the half list (see the header): per list entry, its j
+   sorted (an insertion sort: LAMMPS lists them in runs ascending per bin),
+   then covered from the smallest up, each window starting at the first j
+   not yet covered. Built once per neighbour list build.
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::build_windows()
+{
+  const int inum = list->inum;
+  const int *ilist = list->ilist, *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  if (inum + 1 > win_start_max) {
+    win_start_max = inum + 1;
+    memory->destroy(win_start);
+    memory->destroy(rest_start);
+    memory->create(win_start, win_start_max, "pair:win_start");
+    memory->create(rest_start, win_start_max, "pair:rest_start");
+  }
+  std::vector<int> js;
+  int nw = 0, nr = 0;
+  bigint pairs = 0;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int jnum = numneigh[i];
+    const int *jlist = firstneigh[i];
+    js.resize(jnum);
+    for (int q = 0; q < jnum; q++) {
+      const int j = jlist[q] & NEIGHMASK;
+      int p = q;
+      for (; p > 0 && js[p - 1] > j; p--) js[p] = js[p - 1];
+      js[p] = j;
+    }
+    pairs += jnum;
+    win_start[ii] = nw;
+    rest_start[ii] = nr;
+    // at most jnum windows and jnum gathered j more
+    if (nw + jnum > win_max) {
+      win_max = MAX(2 * win_max, nw + jnum + 1024);
+      memory->grow(win_first, win_max, "pair:win_first");
+      memory->grow(win_bits, win_max, "pair:win_bits");
+    }
+    if (nr + jnum > rest_max) {
+      rest_max = MAX(2 * rest_max, nr + jnum + 1024);
+      memory->grow(rest_j, rest_max, "pair:rest_j");
+    }
+    for (int q = 0; q < jnum;) {
+      const int j0 = js[q], q0 = q;
+      int b = 0;
+      for (; q < jnum && js[q] < j0 + LANES; q++) b |= LANE_BIT[js[q] - j0];
+      if (q - q0 >= WINDOW_MIN) {
+        win_first[nw] = j0;
+        win_bits[nw] = (unsigned char) b;
+        nw++;
+      } else
+        for (int p = q0; p < q; p++) rest_j[nr++] = js[p];
+    }
+  }
+  win_start[inum] = nw;
+  rest_start[inum] = nr;
+  win_pairs = pairs;
+  win_ncalls = neighbor->ncalls;
+}
+
+/* ----------------------------------------------------------------------
+   at set-up, over all ranks: how the lists fell into windows. Few pairs in
+   windows means that the neighbours of a particle lie far apart in memory.
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::window_statistics()
+{
+  const int inum = list->inum;
+  double local[5] = {(double) inum, (double) win_start[inum], (double) rest_start[inum], 0.0,
+                     (double) win_pairs};
+  for (int ii = 0; ii < inum; ii++) local[3] += (rest_start[ii + 1] - rest_start[ii] + LANES - 1) / LANES;
+  double all[5];
+  MPI_Allreduce(local, all, 5, MPI_DOUBLE, MPI_SUM, world);
+  if (comm->me != 0 || all[0] == 0.0 || all[4] == 0.0) return;
+  const double in_windows = 1.0 - all[2] / all[4];
+  utils::logmesg(lmp,
+                 "pair sphgrid: {:.1f} list candidates per particle, {:.0f} % of them in {:.2f} windows of "
+                 "{} consecutive particles, the rest in {:.2f} gathered blocks{}\n",
+                 all[4] / all[0], 100.0 * in_windows, all[1] / all[0], LANES, all[3] / all[0],
+                 in_windows < 0.25 ? "; sorting the atoms more often (atom_modify sort) would put more "
+                                    "in windows" : "");
 }
 
 /* ----------------------------------------------------------------------
@@ -724,32 +878,35 @@ void PairSPHGrid::density_rate()
    With newton off, a ghost j's share is left to its owner.
 ------------------------------------------------------------------------- */
 
-template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, G &&g)
+template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, G &&g_in)
 {
-  const Particle *const P = pd;
-  const int nlocal = atom->nlocal;
-  const int newton_pair = force->newton_pair;
+  // a local copy, whose captures the stores to S below cannot alias
+  const typename std::decay<G>::type g = g_in;
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  // with newton off, a ghost j's share is left to its owner
+  const int own_below = force->newton_pair ? nall + LANES : nlocal;
   const int inum = list->inum;
-  const int *ilist = list->ilist, *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
+  const int *ilist = list->ilist;
+  const double *const M = col[CM];
+  double *const S = col[CSUM0];
+  for (int j = 0; j < nall + LANES; j++) S[j] = 0.0;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const Particle &pi = P[i];
+    const Particle pi = particle(i);
     double acc[LANES] = {};
-    neighbor_blocks(i, firstneigh[i], numneigh[i], [&](int k, int j, bool valid) {
-      const Particle &pj = P[j];
-      // every lane computes (a masked gather would not vectorise); g is 0 for
-      // a lane past the list's end
-      const double gij = g(pi, pj, valid);
-      acc[k] += pj.m * gij;
-      // the j of one i are distinct, so the updates of out[j] do not conflict
-      const double own_j = (newton_pair || j < nlocal) ? 1.0 : 0.0;
-      out[j] += own_j * pi.m * gij;
+    for_neighbors(ii, i, [&](int k, int j, bool valid) SPHGRID_INLINE {
+      // every lane computes; g is 0 for a lane without a pair
+      const double gij = g(pi, j, valid);
+      acc[k] += M[j] * gij;
+      // the j of one window are distinct
+      const double own_j = j < own_below ? 1.0 : 0.0;
+      S[j] += own_j * pi.m * gij;
     });
     double sum = 0.0;
     for (int k = 0; k < LANES; k++) sum += acc[k];
-    out[i] += sum;
+    S[i] += sum;
   }
+  for (int j = 0; j < nall; j++) out[j] += S[j];
 }
 
 template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
@@ -762,16 +919,20 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
   const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
   const double hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
 
+  const double *const X = col[CX], *const Y = col[CY], *const Z = col[CZ];
+  const double *const VX = col[CVX], *const VY = col[CVY], *const VZ = col[CVZ];
+  const double *const H = col[CH], *const WL = col[CWALL];
+
   // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij (in 2d without z)
-  symmetric_pair_sum(fix->drho(), [&](const Particle &pi, const Particle &pj, bool valid) SPHGRID_INLINE {
-    const double vx = pi.v[0] - pj.v[0], vy = pi.v[1] - pj.v[1];
-    const double vz = DIM == 3 ? pi.vz - pj.vz : 0.0;
-    const double dx = pi.x[0] - pj.x[0] - half_dt * vx, dy = pi.x[1] - pj.x[1] - half_dt * vy;
-    const double dz = DIM == 3 ? pi.z - pj.z - half_dt * vz : 0.0;
+  symmetric_pair_sum(fix->drho(), [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
+    const double vx = pi.v[0] - VX[j], vy = pi.v[1] - VY[j];
+    const double vz = DIM == 3 ? pi.vz - VZ[j] : 0.0;
+    const double dx = pi.x[0] - X[j] - half_dt * vx, dy = pi.x[1] - Y[j] - half_dt * vy;
+    const double dz = DIM == 3 ? pi.z - Z[j] - half_dt * vz : 0.0;
     const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
     double hinv, suppsq;
     if (VARH) {
-      const double hbar = 0.5 * (pi.h + pj.h);
+      const double hbar = 0.5 * (pi.h + H[j]);
       hinv = 1.0 / hbar;
       suppsq = kappa * kappa * hbar * hbar;
     } else {
@@ -779,7 +940,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
       suppsq = suppsq_u;
     }
     bool inside = valid & (rsq < suppsq);
-    if (WALLS) inside = inside && !(pi.wall != 0.0 && pj.wall != 0.0);
+    if (WALLS) inside = inside & !((pi.wall != 0.0) & (WL[j] != 0.0));
     const double F = inside ? KE::gradient_factor_inside(sqrt(rsq), hinv) : 0.0;
     return (DIM == 3 ? vx * dx + vy * dy + vz * dz : vx * dx + vy * dy) * F;
   });
@@ -791,17 +952,18 @@ template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_density()
   const double kappa = SHAPE::kappa;
   const double hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
   double *const rho = fix->rho();
-  const Particle *const P = pd;
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const double *const X = col[CX], *const Y = col[CY], *const Z = col[CZ];
+  const double *const M = col[CM], *const H = col[CH];
 
   for (int i = 0; i < nall; i++) rho[i] = 0.0;
-  for (int i = 0; i < nlocal; i++) rho[i] = P[i].m * KE::w(0.0, 1.0 / P[i].h);
+  for (int i = 0; i < nlocal; i++) rho[i] = M[i] * KE::w(0.0, 1.0 / H[i]);
 
-  symmetric_pair_sum(rho, [&](const Particle &pi, const Particle &pj, bool valid) SPHGRID_INLINE {
-    const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1];
-    const double dz = DIM == 3 ? pi.z - pj.z : 0.0;
+  symmetric_pair_sum(rho, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
+    const double dx = pi.x[0] - X[j], dy = pi.x[1] - Y[j];
+    const double dz = DIM == 3 ? pi.z - Z[j] : 0.0;
     const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
-    const double hbar = 0.5 * (pi.h + pj.h);
+    const double hbar = 0.5 * (pi.h + H[j]);
     const double hinv = VARH ? 1.0 / hbar : hinv_u;
     const bool inside = rsq < (VARH ? kappa * kappa * hbar * hbar : suppsq_u);
     const double W = inside ? KE::w_inside(sqrt(rsq), hinv) : 0.0;
@@ -869,11 +1031,11 @@ void PairSPHGrid::wall_state()
 
   for (int i = 0; i < nall; i++) {
     if (!(mask[i] & wallbit)) continue;
-    pd[i].rhoinv = 1.0 / rho[i];
-    pd[i].prho2 = p[i] * pd[i].rhoinv * pd[i].rhoinv;
-    if (av_alpha > 0.0 || av_beta > 0.0) pd[i].c = mat[type[i]].sound_speed(rho[i]);
+    col[CRHOINV][i] = 1.0 / rho[i];
+    col[CPRHO2][i] = p[i] * col[CRHOINV][i] * col[CRHOINV][i];
+    if (av_alpha > 0.0 || av_beta > 0.0) col[CC][i] = mat[type[i]].sound_speed(rho[i]);
     if (wall_mode == ADAMI_NOSLIP)
-      for (int k = 0; k < 3; k++) pd[i].vv[k] = vwall[i][k];
+      for (int k = 0; k < 3; k++) col[CVVX + k][i] = vwall[i][k];
   }
 }
 
@@ -951,8 +1113,13 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   const double kappa = SHAPE::kappa;
 
   double *const f0 = &atom->f[0][0];
-  const Particle *const P = pd;
-  const int nlocal = atom->nlocal;
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const double *const X = col[CX], *const Y = col[CY], *const Z = col[CZ];
+  const double *const VX = col[CVX], *const VY = col[CVY], *const VZ = col[CVZ];
+  const double *const VVX = col[CVVX], *const VVY = col[CVVY], *const VVZ = col[CVVZ];
+  const double *const M = col[CM], *const PRHO2 = col[CPRHO2], *const RHOINV = col[CRHOINV];
+  const double *const MU = col[CMU], *const H = col[CH], *const CS = col[CC], *const WL = col[CWALL];
+  double *const FX = col[CSUM0], *const FY = col[CSUM1], *const FZ = col[CSUM2];
   const int newton_pair = force->newton_pair;
   const double inv_ftm2v = 1.0 / force->ftm2v;
   const double freeslip = (wall_mode == ADAMI_FREESLIP) ? 1.0 : 0.0;
@@ -967,9 +1134,14 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   const int *ilist = list->ilist, *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
+  if (!evflag)
+    for (int j = 0; j < nall + LANES; j++) FX[j] = FY[j] = FZ[j] = 0.0;
+  // with newton off, a ghost j's share is computed by its owner
+  const int own_below = newton_pair ? nall + LANES : nlocal;
+
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const Particle &pi = P[i];
+    const Particle pi = particle(i);
     const double mi = pi.m * inv_ftm2v;    // force = mass * acceleration / ftm2v
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
@@ -979,12 +1151,13 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
     // Branch-free, so that the loop below vectorises: a pair outside the
     // support (or a wall-wall pair) gets F = 0 and adds nothing.
     // weight: 1 for a pair of the list, 0 for a block lane past its end
-    auto pair = [&](const Particle &pj, double dx, double dy, double dz, double weight, double &fx,
-                    double &fy, double &fz) {
+    // (captures by value: the stores to the force sums cannot alias them)
+    const auto pair = [=](int j, double dx, double dy, double dz, double weight, double &fx, double &fy,
+                          double &fz) SPHGRID_INLINE {
       const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
       double hbar, hinv, suppsq;
       if (VARH) {
-        hbar = 0.5 * (pi.h + pj.h);
+        hbar = 0.5 * (pi.h + H[j]);
         hinv = 1.0 / hbar;
         suppsq = kappa * kappa * hbar * hbar;
       } else {
@@ -993,7 +1166,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         suppsq = suppsq_u;
       }
       bool inside = rsq < suppsq;
-      if (WALLS) inside = inside && !(pi.wall != 0.0 && pj.wall != 0.0);    // walls do not act on walls
+      if (WALLS) inside = inside & !((pi.wall != 0.0) & (WL[j] != 0.0));    // walls do not act on walls
       // grad_i W_ij = F (x_i - x_j). F comes last (after a square root and
       // the kernel's polynomial): everything else is computed beside it, and
       // F enters with one multiplication,
@@ -1001,14 +1174,14 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       const double F = inside ? KE::gradient_factor_inside(sqrt(rsq), hinv) : 0.0;
 
       // pressure (Monaghan 1992, eq. 3.3)
-      double press = -(pi.prho2 + pj.prho2);
+      double press = -(pi.prho2 + PRHO2[j]);
 
       if (AV) {    // Monaghan 1992, eq. 4.1-4.2: only approaching pairs
         const double vdotr =
-            (pi.v[0] - pj.v[0]) * dx + (pi.v[1] - pj.v[1]) * dy + (DIM == 3 ? (pi.vz - pj.vz) * dz : 0.0);
+            (pi.v[0] - VX[j]) * dx + (pi.v[1] - VY[j]) * dy + (DIM == 3 ? (pi.vz - VZ[j]) * dz : 0.0);
         const double muij = hbar * vdotr / (rsq + 0.01 * hbar * hbar);
-        const double cbar = 0.5 * (pi.c + pj.c);
-        const double rhobar_inv = 2.0 * pi.rhoinv * pj.rhoinv / (pi.rhoinv + pj.rhoinv);
+        const double cbar = 0.5 * (pi.c + CS[j]);
+        const double rhobar_inv = 2.0 * pi.rhoinv * RHOINV[j] / (pi.rhoinv + RHOINV[j]);
         const double piij = (-alpha * cbar * muij + beta * muij * muij) * rhobar_inv;
         press -= vdotr < 0.0 ? piij : 0.0;
       }
@@ -1018,17 +1191,18 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       fz = DIM == 3 ? press * dz : 0.0;
 
       if (VISC) {    // Morris et al. 1997, eq. 8; free-slip walls exert no shear
-        const double on = WALLS ? 1.0 - freeslip * (pi.wall > pj.wall ? pi.wall : pj.wall) : 1.0;
+        const double on = WALLS ? 1.0 - freeslip * (pi.wall > WL[j] ? pi.wall : WL[j]) : 1.0;
         const double eta2hsq = VARH ? visc_eta2 * hbar * hbar : eta2hsq_u;
-        const double K = on * (pi.mu + pj.mu) * pi.rhoinv * pj.rhoinv * rsq / (rsq + eta2hsq);
+        const double K = on * (pi.mu + MU[j]) * pi.rhoinv * RHOINV[j] * rsq / (rsq + eta2hsq);
         // without walls the viscous velocity is the velocity (values, not a
-        // pointer to either: a pointer keeps GCC from vectorising the loop)
-        fx += K * (WALLS ? pi.vv[0] - pj.vv[0] : pi.v[0] - pj.v[0]);
-        fy += K * (WALLS ? pi.vv[1] - pj.vv[1] : pi.v[1] - pj.v[1]);
-        if (DIM == 3) fz += K * (WALLS ? pi.vv[2] - pj.vv[2] : pi.vz - pj.vz);
+        // pointer to either column: a pointer select keeps GCC from
+        // vectorising the loop)
+        fx += K * (WALLS ? pi.vv[0] - VVX[j] : pi.v[0] - VX[j]);
+        fy += K * (WALLS ? pi.vv[1] - VVY[j] : pi.v[1] - VY[j]);
+        if (DIM == 3) fz += K * (WALLS ? pi.vv[2] - VVZ[j] : pi.vz - VZ[j]);
       }
 
-      const double g = (weight * mi * pj.m) * F;
+      const double g = (weight * mi * M[j]) * F;
       fx *= g;
       fy *= g;
       fz *= g;
@@ -1036,21 +1210,21 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
 
     if (!evflag) {
       double accx[LANES] = {}, accy[LANES] = {}, accz[LANES] = {};
-      neighbor_blocks(i, jlist, jnum, [&](int k, int j, bool valid) {
-        const Particle &pj = P[j];
+      for_neighbors(ii, i, [&](int k, int j, bool valid) SPHGRID_INLINE {
         double fx, fy, fz;
-        pair(pj, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1], DIM == 3 ? pi.z - pj.z : 0.0,
-             valid ? 1.0 : 0.0, fx, fy, fz);
+        pair(j, pi.x[0] - X[j], pi.x[1] - Y[j], DIM == 3 ? pi.z - Z[j] : 0.0, valid ? 1.0 : 0.0, fx, fy,
+             fz);
         accx[k] += fx;
         accy[k] += fy;
         // with newton off, a ghost j's share is computed by its owner; the
-        // j of one i are distinct, so the updates of f[j] do not conflict
-        const double own_j = (newton_pair || j < nlocal) ? 1.0 : 0.0;
-        f0[3 * j] -= own_j * fx;
-        f0[3 * j + 1] -= own_j * fy;
+        // j of one window are distinct, so the updates of its sums do not
+        // conflict
+        const double own_j = j < own_below ? 1.0 : 0.0;
+        FX[j] -= own_j * fx;
+        FY[j] -= own_j * fy;
         if (DIM == 3) {
           accz[k] += fz;
-          f0[3 * j + 2] -= own_j * fz;
+          FZ[j] -= own_j * fz;
         }
       });
       for (int k = 0; k < LANES; k++) {
@@ -1061,11 +1235,10 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
     } else {
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
-        const Particle &pj = P[j];
-        const double dx = pi.x[0] - pj.x[0], dy = pi.x[1] - pj.x[1];
-        const double dz = DIM == 3 ? pi.z - pj.z : 0.0;
+        const double dx = pi.x[0] - X[j], dy = pi.x[1] - Y[j];
+        const double dz = DIM == 3 ? pi.z - Z[j] : 0.0;
         double fx, fy, fz;
-        pair(pj, dx, dy, dz, 1.0, fx, fy, fz);
+        pair(j, dx, dy, dz, 1.0, fx, fy, fz);
         fxi += fx;
         fyi += fy;
         fzi += fz;
@@ -1081,6 +1254,13 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
     f0[3 * i + 1] += fyi;
     f0[3 * i + 2] += fzi;
   }
+
+  if (!evflag)
+    for (int j = 0; j < nall; j++) {
+      f0[3 * j] += FX[j];
+      f0[3 * j + 1] += FY[j];
+      f0[3 * j + 2] += FZ[j];
+    }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1170,7 +1350,9 @@ void *PairSPHGrid::extract(const char *str, int &dim)
 double PairSPHGrid::memory_usage()
 {
   double bytes = Pair::memory_usage();
-  bytes += (double) nmax * sizeof(Particle);
+  bytes += (double) NCOLUMNS * (nmax + LANES) * sizeof(double);
+  bytes += 2.0 * win_start_max * sizeof(int) + (double) win_max * (sizeof(int) + 1);
+  bytes += (double) rest_max * sizeof(int);
   if (wallsum) bytes += 11.0 * nmax * sizeof(double);
   return bytes;
 }

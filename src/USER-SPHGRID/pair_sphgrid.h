@@ -87,24 +87,55 @@ class PairSPHGrid : public Pair {
 
   FixSPHGrid *fix;
   int nmax;
-  // What the pair loops read of particle j, per local and ghost particle,
-  // refreshed every step, so that a loop does no division, pow or type
-  // lookup for it and touches one record of two cache lines. The first line
-  // holds all that the 2d force and rate loops read: in 2d a neighbour costs
-  // one line.
-  struct alignas(64) Particle {
-    double x[2], v[2];    // x and y of position and velocity
-    double m;
-    double prho2;         // p / rho^2
-    double rhoinv;        // 1 / rho
-    double mu;            // dynamic viscosity
-    double z, vz;         // z of position and velocity
-    double h;
-    double c;             // sound speed (artificial viscosity only)
-    double vv[3];         // velocity in the viscous term (Adami no-slip walls: extrapolated)
-    double wall;          // 1 for a particle of the wall group, else 0
+  // What the pair loops read of each local and ghost particle, refreshed
+  // every step, so that a loop does no division, pow or type lookup for it:
+  // one column per quantity, col[c][j] for j < nmax + LANES, so that the
+  // LANES consecutive particles of a neighbour window load as one vector per
+  // quantity. The last three columns are the pair loops' own sums, added to
+  // LAMMPS's arrays after a loop. The padding past nall is zero.
+  enum Column {
+    CX, CY, CZ,        // position
+    CVX, CVY, CVZ,     // velocity
+    CM,                // mass
+    CPRHO2,            // p / rho^2
+    CRHOINV,           // 1 / rho
+    CMU,               // dynamic viscosity
+    CH,                // smoothing length
+    CC,                // sound speed (artificial viscosity only)
+    CVVX, CVVY, CVVZ,  // velocity in the viscous term (Adami no-slip walls: extrapolated)
+    CWALL,             // 1 for a particle of the wall group, else 0
+    CSUM0, CSUM1, CSUM2,
+    NCOLUMNS
   };
-  Particle *pd;
+  double **col;
+  // particle i of a pair loop, loaded once per i
+  struct Particle {
+    double x[2], v[2];    // x and y of position and velocity
+    double m, prho2, rhoinv, mu, z, vz, h, c;
+    double vv[3];
+    double wall;
+  };
+  Particle particle(int i) const;
+
+  // Neighbour windows, built from LAMMPS's half list after each of its
+  // builds: the j of particle ii's list, sorted, in windows of LANES
+  // consecutive indices [first, first + LANES), with a bit per lane for the j
+  // of the list. With sorted atoms the j of one list come in runs of
+  // consecutive indices, so a window loads as one vector per column where a
+  // block of the list would gather LANES records.
+  // A window with fewer than WINDOW_MIN pairs is not kept: its j are
+  // gathered in blocks of LANES (the rest), where a window would cost more.
+  int *win_start;               // windows of list entry ii: win_start[ii] .. win_start[ii + 1] - 1
+  int *win_first;               // first j of each window
+  unsigned char *win_bits;      // lane k holds a pair of the list: bit k
+  int *rest_start;              // the rest of list entry ii: rest_j[rest_start[ii] .. rest_start[ii + 1] - 1]
+  int *rest_j;
+  int win_start_max, win_max, rest_max;    // allocated lengths
+  bigint win_ncalls;            // neighbor->ncalls of the list the windows were built from
+  bigint win_pairs;             // candidates of the list
+  void build_windows();
+  void window_statistics();
+  template <class BODY> void for_neighbors(int ii, int i, BODY &&body) const;
 
 
   double **wallsum;     // Adami sums per wall particle: W, pW, rho r W (3), v W (3)

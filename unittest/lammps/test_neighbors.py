@@ -6,6 +6,8 @@ nsq, neighbor multi), with periodic boundaries, on SPHGRID_NP ranks. A single
 particle with 20x the others' h: the grid warns of the cost, and neighbor multi
 with that particle in a type of its own finds the same pairs, quietly."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -136,3 +138,68 @@ def test_neighbor_multi_warns_when_one_type_holds_both_sizes(tmp_path):
     r = run_lmp(outlier_deck("multi", same_type=True, big=5.0), tmp_path).ok()
     assert "WARNING: pair sphgrid: the smoothing lengths of type 1 range up to" in r.out
     assert "atom type of their own" in r.out
+
+
+# --- the pair loops' windows: any order of the atoms in memory -----------------
+
+ORDER = """
+units si
+dimension {dim}
+atom_style atomic
+atom_modify map array sort {sort} 0.0
+boundary p p p
+newton {newton}
+region box block 0 {side} 0 {side} {z} units box
+create_box 1 box
+create_atoms 1 random {n} 4321 box
+mass 1 1.0e-6
+plugin load PLUGIN
+pair_style sphgrid {kernel} artificial 0.1 0.1
+pair_coeff * * tait 1000.0 10.0 7.0 mu 1.0e-3
+neighbor {skin} bin
+fix sph all sphgrid
+variable hr atom {h}*(1.0+{hvar}*random(0.0,1.0,777))
+variable rr atom 1000.0*(1.0+0.02*random(-1.0,1.0,778))
+set group all d_h v_hr
+set group all d_rho v_rr
+velocity all create 1.0e20 99 dist gaussian loop geom
+dump d all custom 1 f.dump id fx fy fz d_drho
+dump_modify d format float %.17g
+run 0
+"""
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("dim,kernel,hvar", [(2, "wendland/c2", 0.0), (2, "cubic", 1.0), (3, "wendland/c4", 0.0),
+                                             (3, "quintic", 1.0)])
+def test_pair_sums_do_not_depend_on_memory_order_or_newton(dim, kernel, hvar, tmp_path):
+    # The pair loops walk each list in windows of consecutive atom indices
+    # and gather the j of sparse windows. Random atoms left in creation order
+    # (sort 0) fall mostly into gathered blocks, sorted ones (sort 1) mostly
+    # into windows; newton off computes each ghost pair on both ranks. The
+    # forces and density rates are the same sums in another order: they agree
+    # to round-off, a few eps times the sum of the magnitudes of the terms,
+    # bounded here by the number of candidates (~100 in 3d) times the largest
+    # result.
+    h = 1.0e-3
+    side = 16.0 * h if dim == 2 else 8.0 * h
+    n = 1200 if dim == 2 else 1000
+    z = "-0.5e-3 0.5e-3" if dim == 2 else f"0 {side}"
+    res = {}
+    for sort, newton in [(1, "on"), (0, "on"), (1, "off")]:
+        deck = ORDER.format(dim=dim, sort=sort, newton=newton, side=side, z=z, n=n, kernel=kernel,
+                            skin=0.2 * h, h=0.6 * h, hvar=hvar).replace("PLUGIN", PLUGIN)
+        r = run_lmp(deck, tmp_path / f"s{sort}{newton}", np_=NP).ok()
+        if sort == 1 and newton == "on":
+            m = re.search(r"(\d+) % of them in ([0-9.]+) windows", r.out)
+            assert m and float(m.group(2)) > 0, "no neighbour windows reported at set-up"
+        res[(sort, newton)] = read_dump(tmp_path / f"s{sort}{newton}" / "f.dump")
+    ref = res[(1, "on")]
+    assert len(ref["id"]) == n
+    cols = ["fx", "fy"] + (["fz"] if dim == 3 else []) + ["d_drho"]
+    for key, d in res.items():
+        np.testing.assert_array_equal(d["id"], ref["id"])
+        for c in cols:
+            scale = np.abs(ref[c]).max()
+            assert scale > 0.0
+            np.testing.assert_allclose(d[c], ref[c], rtol=0, atol=100 * 8 * EPS * scale, err_msg=f"{key} {c}")
