@@ -1134,8 +1134,12 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   const int *ilist = list->ilist, *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
+  // the sums of the j forces (in 2d no z)
   if (!evflag)
-    for (int j = 0; j < nall + LANES; j++) FX[j] = FY[j] = FZ[j] = 0.0;
+    for (int j = 0; j < nall + LANES; j++) {
+      FX[j] = FY[j] = 0.0;
+      if (DIM == 3) FZ[j] = 0.0;
+    }
   // with newton off, a ghost j's share is computed by its owner
   const int own_below = newton_pair ? nall + LANES : nlocal;
 
@@ -1259,7 +1263,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
     for (int j = 0; j < nall; j++) {
       f0[3 * j] += FX[j];
       f0[3 * j + 1] += FY[j];
-      f0[3 * j + 2] += FZ[j];
+      if (DIM == 3) f0[3 * j + 2] += FZ[j];
     }
 }
 
