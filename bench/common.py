@@ -87,6 +87,12 @@ def parse(out):
     mm = re.search(r"Total # of neighbors = (\d+)", tail)
     if mm:
         r["neighbors"] = int(mm.group(1))
+    # pair sphgrid's set-up line: how its lists fell into windows (the first run's)
+    mm = re.search(r"pair sphgrid: ([0-9.]+) list candidates per particle, (\d+) % of them in ([0-9.]+) windows "
+                   r"of (\d+) consecutive particles, the rest in ([0-9.]+) gathered blocks", out)
+    if mm:
+        r.update(windows=float(mm.group(3)), in_windows=float(mm.group(2)) / 100.0, lanes=int(mm.group(4)),
+                 blocks=float(mm.group(5)))
     mm = re.search(r"Neighbor list builds = (\d+)", tail)
     if mm:
         r["builds"] = int(mm.group(1))

@@ -56,6 +56,11 @@ def main():
     row = {"atoms": r0["atoms"], "steps": a.steps, "pairs_in_support": pairs, "candidates": r0.get("neighbors"),
            "pair_s_per_step": pair_time, "loop_s_per_step": loop_time,
            "pairs_per_s": pairs / pair_time, "pairs_per_s_loop": pairs / loop_time}
+    if "windows" in r0:
+        # every lane of a window and of a gathered block is computed
+        lanes = (r0["windows"] + r0["blocks"]) * r0["lanes"] * r0["atoms"]
+        row.update(windows_per_particle=r0["windows"], blocks_per_particle=r0["blocks"], lanes=r0["lanes"],
+                   candidates_in_windows=r0["in_windows"], lanes_computed=lanes, useful_lanes=pairs / lanes)
     if a.perf and shutil.which("perf"):
         pc = perf_cycles(a.n, a.steps)
         if "cycles" in pc:
@@ -71,6 +76,13 @@ def main():
           "pairs per second (whole step) |", "|---|---|---|---|---|---|",
           f"| {row['atoms']} | {pairs:.0f} | {row['candidates']} | {1e3 * pair_time:.2f} | "
           f"{row['pairs_per_s']:.3g} | {row['pairs_per_s_loop']:.3g} |"]
+    if "useful_lanes" in row:
+        md += ["", f"The style's set-up line: {row['windows_per_particle']:.2f} windows of {row['lanes']} "
+                   f"consecutive particles and {row['blocks_per_particle']:.2f} gathered blocks per particle "
+                   f"({100 * row['candidates_in_windows']:.0f} % of the candidates in windows): "
+                   f"{row['lanes_computed'] / row['atoms']:.0f} lanes computed per particle per pass for "
+                   f"{pairs / row['atoms']:.1f} pairs inside the support, {100 * row['useful_lanes']:.0f} % of the "
+                   "lanes useful."]
     if "cycles_per_pair" in row:
         md += ["", f"perf stat: {row['ghz']:.2f} GHz average clock over the run; about "
                    f"{row['cycles_per_pair']:.0f} cycles per pair inside the support."]

@@ -18,7 +18,6 @@ Writes bench/results/windows.json and .md.
 
 import argparse
 import os
-import re
 import subprocess
 
 import numpy as np
@@ -26,8 +25,6 @@ import numpy as np
 from common import HERE, RESULTS, alternate, env, parse, save, thermo
 
 SKIN = 0.3    # in.speed.sphgrid's default skin, in dx
-LINE = re.compile(r"pair sphgrid: ([0-9.]+) list candidates per particle, (\d+) % of them in ([0-9.]+) windows "
-                  r"of (\d+) consecutive particles, the rest in ([0-9.]+) gathered blocks")
 
 
 def run(e, n, steps, hdx, sort):
@@ -39,11 +36,7 @@ def run(e, n, steps, hdx, sort):
     out = subprocess.run(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                          env=dict(os.environ, OMP_NUM_THREADS="1"), check=True).stdout
     timed = out[:out.index("Loop time of", out.index("Loop time of") + 1)]    # the timed run, not the count
-    r = parse(timed)
-    # the set-up line of the timed run: its lists as they were first built
-    m = LINE.search(timed)
-    r.update(windows=float(m.group(3)), in_windows=float(m.group(2)) / 100.0, lanes=int(m.group(4)),
-             blocks=float(m.group(5)))
+    r = parse(timed)    # with the windows of the style's set-up line (common.parse)
     # the count run's thermo: c_pairs sums the pairs over both particles of each pair
     r["pairs"] = thermo(out)[-1]["c_pairs"] / 2.0
     return r
