@@ -90,6 +90,11 @@ static constexpr int LANES = SPHGRID_LANES;
 #endif
 // a window holds at least this many pairs; the j of sparser ones are gathered
 static constexpr int WINDOW_MIN = SPHGRID_WINDOW_MIN;
+#ifndef SPHGRID_SCALAR_REST_MAX    // -DSPHGRID_SCALAR_REST_MAX=N overrides (for measurements)
+#define SPHGRID_SCALAR_REST_MAX 2
+#endif
+// a rest of at most this many j is run pair by pair, not gathered
+static constexpr int SCALAR_REST_MAX = SPHGRID_SCALAR_REST_MAX;
 
 namespace {
 // a lane's bit in a window's mask (an array, not 1 << k: GCC does not
@@ -113,8 +118,13 @@ template <class BODY> SPHGRID_INLINE inline void PairSPHGrid::for_neighbors(int 
       body(k, j0 + k, (b & LANE_BIT[k]) != 0);
     }
   }
-  const int r1 = rest_start[ii + 1];
-  for (int q0 = rest_start[ii]; q0 < r1; q0 += LANES) {
+  // a short rest costs less pair by pair than as a gathered block
+  const int r0 = rest_start[ii], r1 = rest_start[ii + 1];
+  if (r1 - r0 <= SCALAR_REST_MAX) {
+    for (int q = r0; q < r1; q++) body(0, rest[q], true);
+    return;
+  }
+  for (int q0 = r0; q0 < r1; q0 += LANES) {
 #pragma omp simd simdlen(SPHGRID_LANES)
     for (int k = 0; k < LANES; k++) {    // SPHGRID_VECTOR_LOOP: unittest/check_vectorised.py
       const bool valid = q0 + k < r1;
@@ -152,7 +162,9 @@ PairSPHGrid::PairSPHGrid(LAMMPS *lmp) : Pair(lmp)
   binsize_set = 0.0;
   fix = nullptr;
   nmax = 0;
-  col = nullptr;
+  for (auto &c : col) c = nullptr;
+  colstore = nullptr;
+  columns_set = 0;
   h_min = 0.0;
   win_start = win_first = rest_start = rest_j = nullptr;
   win_bits = nullptr;
@@ -175,7 +187,7 @@ PairSPHGrid::~PairSPHGrid()
     delete[] htype;
     delete[] htype_mean;
   }
-  memory->destroy(col);
+  memory->destroy(colstore);
   memory->destroy(win_start);
   memory->destroy(win_first);
   memory->destroy(win_bits);
@@ -579,12 +591,47 @@ double PairSPHGrid::init_one(int i, int j)
 
 /* ---------------------------------------------------------------------- */
 
+bool PairSPHGrid::column_used(int c) const
+{
+  switch (c) {
+    case CC:
+      return av_alpha > 0.0 || av_beta > 0.0;
+    case CVVX:
+    case CVVY:
+    case CVVZ:
+      return wall_mode == ADAMI_NOSLIP;
+    case CWALL:
+      return wall_mode != NO_WALL;
+    case CZ:
+    case CZM:
+    case CVZ:
+      return domain->dimension == 3;
+    case CSUM2:    // the z forces; in 2d the density loops use CSUM0 only
+      return domain->dimension == 3;
+    default:
+      return true;
+  }
+}
+
 void PairSPHGrid::grow(int n)
 {
-  if (n <= nmax && col) return;
+  int used = 0, set = 0;
+  for (int c = 0; c < NCOLUMNS; c++)
+    if (column_used(c)) {
+      used++;
+      set |= 1 << c;
+    }
+  // (a new pair_style may have changed the set of columns in use)
+  if (n <= nmax && colstore && set == columns_set) return;
   nmax = atom->nmax > n ? atom->nmax : n;
-  memory->destroy(col);
-  memory->create(col, NCOLUMNS, nmax + LANES, "pair:col");
+  columns_set = set;
+  memory->destroy(colstore);
+  const bigint len = nmax + LANES;
+  memory->create(colstore, (used + 1) * len, "pair:col");
+  double *const zero = colstore + used * len;
+  for (bigint k = 0; k < len; k++) zero[k] = 0.0;
+  int next = 0;
+  for (int c = 0; c < NCOLUMNS; c++) col[c] = column_used(c) ? colstore + (next++) * len : zero;
   if (wall_mode != NO_WALL) {
     memory->destroy(wallsum);
     memory->destroy(vwall);
@@ -600,10 +647,9 @@ void PairSPHGrid::compute(int eflag, int vflag)
   ev_init(eflag, vflag);
 
   const int nall = atom->nlocal + atom->nghost;
-  if (nall > nmax || !col || (wall_mode != NO_WALL && !wallsum)) {
-    nmax = 0;
-    grow(nall);
-  }
+  // (grow() also reallocates when a new pair_style changed the columns in use)
+  if (nall > nmax || !colstore || (wall_mode != NO_WALL && !wallsum)) nmax = 0;
+  grow(nall);
 
   if (win_ncalls != neighbor->ncalls) {
     build_windows();
@@ -640,22 +686,31 @@ void PairSPHGrid::prepare_particles(int n)
   double **x = atom->x, **v = atom->v;
   const double *h = fix->h();
   const int *mask = atom->mask;
-  double **c = col;
+  const int dim = domain->dimension;
+  const bool walls = wall_mode != NO_WALL, noslip = wall_mode == ADAMI_NOSLIP;
+  // the continuity rate's midpoint x^{n+1/2} = x^{n+1} - dt/2 v^{n+1/2}
+  // (at set-up no step is taken: the current positions)
+  const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
+  double *const *c = col;
   for (int i = 0; i < n; i++) {
-    c[CX][i] = x[i][0];
-    c[CY][i] = x[i][1];
-    c[CZ][i] = x[i][2];
-    c[CVX][i] = c[CVVX][i] = v[i][0];
-    c[CVY][i] = c[CVVY][i] = v[i][1];
-    c[CVZ][i] = c[CVVZ][i] = v[i][2];
+    for (int k = 0; k < dim; k++) {
+      c[CX + k][i] = x[i][k];
+      c[CVX + k][i] = v[i][k];
+      c[CXM + k][i] = x[i][k] - half_dt * v[i][k];
+    }
     c[CM][i] = rmass ? rmass[i] : mass[type[i]];
     c[CMU][i] = mat[type[i]].mu;
     c[CH][i] = h[i];
-    c[CWALL][i] = (wallbit && (mask[i] & wallbit)) ? 1.0 : 0.0;
   }
+  if (noslip)
+    for (int i = 0; i < n; i++)
+      for (int k = 0; k < 3; k++) c[CVVX + k][i] = v[i][k];
+  if (walls)
+    for (int i = 0; i < n; i++) c[CWALL][i] = (mask[i] & wallbit) ? 1.0 : 0.0;
   // a window's lanes past the last particle read zeros
   for (int k = 0; k < NCOLUMNS; k++)
-    for (int i = n; i < n + LANES; i++) c[k][i] = 0.0;
+    if (column_used(k))
+      for (int i = n; i < n + LANES; i++) c[k][i] = 0.0;
 }
 
 // the pressure and what the force loop reads of the density, from rho^{n+1}
@@ -664,15 +719,33 @@ void PairSPHGrid::prepare_state(int n)
   const int *type = atom->type;
   const double *rho = fix->rho();
   double *p = fix->pressure();
-  const bool av = av_alpha > 0.0 || av_beta > 0.0;
-  double *const prho2 = col[CPRHO2], *const rhoinv = col[CRHOINV], *const cs = col[CC];
+  double *const prho2 = col[CPRHO2], *const rhoinv = col[CRHOINV];
+  const double *const m = col[CM], *const mu = col[CMU];
+  double *const mprho2 = col[CMPRHO2], *const mrhoinv = col[CMRHOINV], *const mmurho = col[CMMURHO];
   for (int i = 0; i < n; i++) {
-    const Material &m = mat[type[i]];
     const double r = rho[i];
-    p[i] = m.pressure(r);
+    p[i] = mat[type[i]].pressure(r);
     rhoinv[i] = 1.0 / r;
     prho2[i] = p[i] * rhoinv[i] * rhoinv[i];
-    cs[i] = av ? m.sound_speed(r) : 0.0;
+    // (mass_weighted_columns(), in the same pass)
+    mprho2[i] = m[i] * prho2[i];
+    mrhoinv[i] = m[i] * rhoinv[i];
+    mmurho[i] = mrhoinv[i] * mu[i];
+  }
+  if (av_alpha > 0.0 || av_beta > 0.0)
+    for (int i = 0; i < n; i++) col[CC][i] = mat[type[i]].sound_speed(rho[i]);
+}
+
+// the j side of the force loop: m p / rho^2, m / rho and m mu / rho
+void PairSPHGrid::mass_weighted_columns(int from, int to)
+{
+  const double *const m = col[CM], *const mu = col[CMU];
+  const double *const prho2 = col[CPRHO2], *const rhoinv = col[CRHOINV];
+  double *const mprho2 = col[CMPRHO2], *const mrhoinv = col[CMRHOINV], *const mmurho = col[CMMURHO];
+  for (int i = from; i < to; i++) {
+    mprho2[i] = m[i] * prho2[i];
+    mrhoinv[i] = m[i] * rhoinv[i];
+    mmurho[i] = mrhoinv[i] * mu[i];
   }
 }
 
@@ -691,6 +764,9 @@ SPHGRID_INLINE inline PairSPHGrid::Particle PairSPHGrid::particle(int i) const
   q.mu = col[CMU][i];
   q.h = col[CH][i];
   q.c = col[CC][i];
+  q.xm[0] = col[CXM][i];
+  q.xm[1] = col[CYM][i];
+  q.zm = col[CZM][i];
   q.vv[0] = col[CVVX][i];
   q.vv[1] = col[CVVY][i];
   q.vv[2] = col[CVVZ][i];
@@ -875,16 +951,16 @@ void PairSPHGrid::density_rate()
      out_i += sum_j m_j g(i, j),  out_j += m_i g(i, j)  (g(i, j) = g(j, i))
    the form of the summation density (g = W_ij) and of the continuity rate
    (g = v_ij . grad_i W_ij); g(pi, pj, valid) is 0 where valid is false.
+   A constant factor of every g (the kernel's factor of h, for one h) is
+   left out of g and multiplies the sums instead: out_j += scale * sum.
    With newton off, a ghost j's share is left to its owner.
 ------------------------------------------------------------------------- */
 
-template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, G &&g_in)
+template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, double scale, G &&g_in)
 {
   // a local copy, whose captures the stores to S below cannot alias
   const typename std::decay<G>::type g = g_in;
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-  // with newton off, a ghost j's share is left to its owner
-  const int own_below = force->newton_pair ? nall + LANES : nlocal;
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const double *const M = col[CM];
@@ -899,14 +975,15 @@ template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, G &&g_in)
       const double gij = g(pi, j, valid);
       acc[k] += M[j] * gij;
       // the j of one window are distinct
-      const double own_j = j < own_below ? 1.0 : 0.0;
-      S[j] += own_j * pi.m * gij;
+      S[j] += pi.m * gij;
     });
     double sum = 0.0;
     for (int k = 0; k < LANES; k++) sum += acc[k];
     S[i] += sum;
   }
-  for (int j = 0; j < nall; j++) out[j] += S[j];
+  // with newton off, a ghost j's share is left to its owner
+  const int nout = force->newton_pair ? nall : nlocal;
+  for (int j = 0; j < nout; j++) out[j] += scale * S[j];
 }
 
 template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
@@ -915,20 +992,21 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
   constexpr bool WALLS = TERMS & WALL;
   constexpr bool VARH = TERMS & VARIABLE_H;
   const double kappa = SHAPE::kappa;
-  // at set-up no step is taken: the rate at the current positions
-  const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
   const double hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
 
-  const double *const X = col[CX], *const Y = col[CY], *const Z = col[CZ];
+  // the midpoint positions x - dt/2 v (prepare_particles())
+  const double *const X = col[CXM], *const Y = col[CYM], *const Z = col[CZM];
   const double *const VX = col[CVX], *const VY = col[CVY], *const VZ = col[CVZ];
   const double *const H = col[CH], *const WL = col[CWALL];
 
-  // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij (in 2d without z)
-  symmetric_pair_sum(fix->drho(), [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
+  // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij (in 2d without z);
+  // for one h the kernel's factor of h multiplies the sums, not each pair
+  const double scale = VARH ? 1.0 : KE::gradient_scale(hinv_u);
+  symmetric_pair_sum(fix->drho(), scale, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
     const double vx = pi.v[0] - VX[j], vy = pi.v[1] - VY[j];
     const double vz = DIM == 3 ? pi.vz - VZ[j] : 0.0;
-    const double dx = pi.x[0] - X[j] - half_dt * vx, dy = pi.x[1] - Y[j] - half_dt * vy;
-    const double dz = DIM == 3 ? pi.z - Z[j] - half_dt * vz : 0.0;
+    const double dx = pi.xm[0] - X[j], dy = pi.xm[1] - Y[j];
+    const double dz = DIM == 3 ? pi.zm - Z[j] : 0.0;
     const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
     double hinv, suppsq;
     if (VARH) {
@@ -941,7 +1019,9 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
     }
     bool inside = valid & (rsq < suppsq);
     if (WALLS) inside = inside & !((pi.wall != 0.0) & (WL[j] != 0.0));
-    const double F = inside ? KE::gradient_factor_inside(sqrt(rsq), hinv) : 0.0;
+    const double F = inside ? (VARH ? KE::gradient_factor_inside(sqrt(rsq), hinv)
+                                    : SHAPE::dfq_inside(sqrt(rsq) * hinv))
+                            : 0.0;
     return (DIM == 3 ? vx * dx + vy * dy + vz * dz : vx * dx + vy * dy) * F;
   });
 }
@@ -959,7 +1039,7 @@ template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_density()
   for (int i = 0; i < nall; i++) rho[i] = 0.0;
   for (int i = 0; i < nlocal; i++) rho[i] = M[i] * KE::w(0.0, 1.0 / H[i]);
 
-  symmetric_pair_sum(rho, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
+  symmetric_pair_sum(rho, 1.0, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
     const double dx = pi.x[0] - X[j], dy = pi.x[1] - Y[j];
     const double dz = DIM == 3 ? pi.z - Z[j] : 0.0;
     const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
@@ -1033,6 +1113,7 @@ void PairSPHGrid::wall_state()
     if (!(mask[i] & wallbit)) continue;
     col[CRHOINV][i] = 1.0 / rho[i];
     col[CPRHO2][i] = p[i] * col[CRHOINV][i] * col[CRHOINV][i];
+    mass_weighted_columns(i, i + 1);
     if (av_alpha > 0.0 || av_beta > 0.0) col[CC][i] = mat[type[i]].sound_speed(rho[i]);
     if (wall_mode == ADAMI_NOSLIP)
       for (int k = 0; k < 3; k++) col[CVVX + k][i] = vwall[i][k];
@@ -1117,17 +1198,19 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   const double *const X = col[CX], *const Y = col[CY], *const Z = col[CZ];
   const double *const VX = col[CVX], *const VY = col[CVY], *const VZ = col[CVZ];
   const double *const VVX = col[CVVX], *const VVY = col[CVVY], *const VVZ = col[CVVZ];
-  const double *const M = col[CM], *const PRHO2 = col[CPRHO2], *const RHOINV = col[CRHOINV];
-  const double *const MU = col[CMU], *const H = col[CH], *const CS = col[CC], *const WL = col[CWALL];
+  const double *const M = col[CM], *const RHOINV = col[CRHOINV];
+  const double *const MPRHO2 = col[CMPRHO2], *const MRHOINV = col[CMRHOINV], *const MMURHO = col[CMMURHO];
+  const double *const H = col[CH], *const CS = col[CC], *const WL = col[CWALL];
   double *const FX = col[CSUM0], *const FY = col[CSUM1], *const FZ = col[CSUM2];
   const int newton_pair = force->newton_pair;
   const double inv_ftm2v = 1.0 / force->ftm2v;
   const double freeslip = (wall_mode == ADAMI_FREESLIP) ? 1.0 : 0.0;
   const double alpha = av_alpha, beta = av_beta;
   const double visc_eta2 = eta * eta;
-  // uniform h: hbar, its inverse, the support and the viscous regularisation
-  // are the same for every pair
+  // uniform h: hbar, its inverse, the support, the kernel gradient's factor
+  // of h and the viscous regularisation are the same for every pair
   const double h_u = h_max, hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
+  const double gscale_u = KE::gradient_scale(hinv_u);
   const double eta2hsq_u = visc_eta2 * h_max * h_max;
 
   const int inum = list->inum;
@@ -1140,45 +1223,52 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       FX[j] = FY[j] = 0.0;
       if (DIM == 3) FZ[j] = 0.0;
     }
-  // with newton off, a ghost j's share is computed by its owner
-  const int own_below = newton_pair ? nall + LANES : nlocal;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const Particle pi = particle(i);
     const double mi = pi.m * inv_ftm2v;    // force = mass * acceleration / ftm2v
+    const double mi_gscale_u = mi * gscale_u;
+    const double murho_i = pi.mu * pi.rhoinv;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0;
 
     // One pair: the force on i (fx, fy, fz).
     // Branch-free, so that the loop below vectorises: a pair outside the
-    // support (or a wall-wall pair) gets F = 0 and adds nothing.
-    // weight: 1 for a pair of the list, 0 for a block lane past its end
+    // support (or a wall-wall pair), or a lane without a pair of the list
+    // (valid false), gets F = 0 and adds nothing.
+    // The j side comes weighted by m_j (the columns m p / rho^2, m / rho,
+    // m mu / rho), so that m_j costs no multiplication here.
     // (captures by value: the stores to the force sums cannot alias them)
-    const auto pair = [=](int j, double dx, double dy, double dz, double weight, double &fx, double &fy,
+    const auto pair = [=](int j, double dx, double dy, double dz, bool valid, double &fx, double &fy,
                           double &fz) SPHGRID_INLINE {
       const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
-      double hbar, hinv, suppsq;
+      double hbar, hinv, suppsq, mi_gscale;
       if (VARH) {
         hbar = 0.5 * (pi.h + H[j]);
         hinv = 1.0 / hbar;
         suppsq = kappa * kappa * hbar * hbar;
+        mi_gscale = mi * KE::gradient_scale(hinv);
       } else {
         hbar = h_u;
         hinv = hinv_u;
         suppsq = suppsq_u;
+        mi_gscale = mi_gscale_u;
       }
       bool inside = rsq < suppsq;
       if (WALLS) inside = inside & !((pi.wall != 0.0) & (WL[j] != 0.0));    // walls do not act on walls
-      // grad_i W_ij = F (x_i - x_j). F comes last (after a square root and
-      // the kernel's polynomial): everything else is computed beside it, and
-      // F enters with one multiplication,
-      //   f = (m_i m_j) F (press (x_i - x_j) + K v_ij)
-      const double F = inside ? KE::gradient_factor_inside(sqrt(rsq), hinv) : 0.0;
+      // m_i grad_i W_ij = g (x_i - x_j). g comes last (after a square root
+      // and the kernel's polynomial): everything else is computed beside
+      // it, and g enters with one multiplication,
+      //   f = g (press (x_i - x_j) + K v_ij),  press and K carrying m_j
+      // (the kernel first, the select after: a select around it leaves some
+      // variants scalar)
+      const double dfq = SHAPE::dfq_inside(sqrt(rsq) * hinv);
+      const double g = (valid & inside) ? mi_gscale * dfq : 0.0;
 
-      // pressure (Monaghan 1992, eq. 3.3)
-      double press = -(pi.prho2 + PRHO2[j]);
+      // pressure (Monaghan 1992, eq. 3.3): - m_j (p_i/rho_i^2 + p_j/rho_j^2)
+      double press = -(pi.prho2 * M[j] + MPRHO2[j]);
 
       if (AV) {    // Monaghan 1992, eq. 4.1-4.2: only approaching pairs
         const double vdotr =
@@ -1187,7 +1277,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         const double cbar = 0.5 * (pi.c + CS[j]);
         const double rhobar_inv = 2.0 * pi.rhoinv * RHOINV[j] / (pi.rhoinv + RHOINV[j]);
         const double piij = (-alpha * cbar * muij + beta * muij * muij) * rhobar_inv;
-        press -= vdotr < 0.0 ? piij : 0.0;
+        press -= (vdotr < 0.0 ? piij : 0.0) * M[j];
       }
 
       fx = press * dx;
@@ -1197,7 +1287,9 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       if (VISC) {    // Morris et al. 1997, eq. 8; free-slip walls exert no shear
         const double on = WALLS ? 1.0 - freeslip * (pi.wall > WL[j] ? pi.wall : WL[j]) : 1.0;
         const double eta2hsq = VARH ? visc_eta2 * hbar * hbar : eta2hsq_u;
-        const double K = on * (pi.mu + MU[j]) * pi.rhoinv * RHOINV[j] * rsq / (rsq + eta2hsq);
+        // m_j (mu_i + mu_j) / (rho_i rho_j) = mu_i/rho_i m_j/rho_j + 1/rho_i m_j mu_j/rho_j
+        const double mmu = murho_i * MRHOINV[j] + pi.rhoinv * MMURHO[j];
+        const double K = on * mmu * rsq / (rsq + eta2hsq);
         // without walls the viscous velocity is the velocity (values, not a
         // pointer to either column: a pointer select keeps GCC from
         // vectorising the loop)
@@ -1206,7 +1298,6 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         if (DIM == 3) fz += K * (WALLS ? pi.vv[2] - VVZ[j] : pi.vz - VZ[j]);
       }
 
-      const double g = (weight * mi * M[j]) * F;
       fx *= g;
       fy *= g;
       fz *= g;
@@ -1216,19 +1307,16 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       double accx[LANES] = {}, accy[LANES] = {}, accz[LANES] = {};
       for_neighbors(ii, i, [&](int k, int j, bool valid) SPHGRID_INLINE {
         double fx, fy, fz;
-        pair(j, pi.x[0] - X[j], pi.x[1] - Y[j], DIM == 3 ? pi.z - Z[j] : 0.0, valid ? 1.0 : 0.0, fx, fy,
-             fz);
+        pair(j, pi.x[0] - X[j], pi.x[1] - Y[j], DIM == 3 ? pi.z - Z[j] : 0.0, valid, fx, fy, fz);
         accx[k] += fx;
         accy[k] += fy;
-        // with newton off, a ghost j's share is computed by its owner; the
-        // j of one window are distinct, so the updates of its sums do not
-        // conflict
-        const double own_j = j < own_below ? 1.0 : 0.0;
-        FX[j] -= own_j * fx;
-        FY[j] -= own_j * fy;
+        // the j of one window are distinct, so the updates of its sums do
+        // not conflict
+        FX[j] -= fx;
+        FY[j] -= fy;
         if (DIM == 3) {
           accz[k] += fz;
-          FZ[j] -= own_j * fz;
+          FZ[j] -= fz;
         }
       });
       for (int k = 0; k < LANES; k++) {
@@ -1242,7 +1330,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         const double dx = pi.x[0] - X[j], dy = pi.x[1] - Y[j];
         const double dz = DIM == 3 ? pi.z - Z[j] : 0.0;
         double fx, fy, fz;
-        pair(j, dx, dy, dz, 1.0, fx, fy, fz);
+        pair(j, dx, dy, dz, true, fx, fy, fz);
         fxi += fx;
         fyi += fy;
         fzi += fz;
@@ -1259,8 +1347,9 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
     f0[3 * i + 2] += fzi;
   }
 
+  // with newton off, a ghost j's share is computed by its owner
   if (!evflag)
-    for (int j = 0; j < nall; j++) {
+    for (int j = 0; j < (newton_pair ? nall : nlocal); j++) {
       f0[3 * j] += FX[j];
       f0[3 * j + 1] += FY[j];
       if (DIM == 3) f0[3 * j + 2] += FZ[j];

@@ -91,27 +91,40 @@ class PairSPHGrid : public Pair {
   // every step, so that a loop does no division, pow or type lookup for it:
   // one column per quantity, col[c][j] for j < nmax + LANES, so that the
   // LANES consecutive particles of a neighbour window load as one vector per
-  // quantity. The last three columns are the pair loops' own sums, added to
-  // LAMMPS's arrays after a loop. The padding past nall is zero.
+  // quantity. The j side of the force loop reads the mass-weighted columns
+  // (m p / rho^2, m / rho, m mu / rho), which saves it multiplications per
+  // pair. The last three columns are the pair loops' own sums, added to
+  // LAMMPS's arrays after a loop. The padding past nall is zero. Only the
+  // columns a deck needs have storage (column_used()); the others point to
+  // one shared column of zeros that nothing writes.
   enum Column {
     CX, CY, CZ,        // position
+    CXM, CYM, CZM,     // position at the step's midpoint, x - dt/2 v (the continuity rate)
     CVX, CVY, CVZ,     // velocity
     CM,                // mass
     CPRHO2,            // p / rho^2
     CRHOINV,           // 1 / rho
+    CMPRHO2,           // m p / rho^2
+    CMRHOINV,          // m / rho
+    CMMURHO,           // m mu / rho
     CMU,               // dynamic viscosity
     CH,                // smoothing length
     CC,                // sound speed (artificial viscosity only)
-    CVVX, CVVY, CVVZ,  // velocity in the viscous term (Adami no-slip walls: extrapolated)
-    CWALL,             // 1 for a particle of the wall group, else 0
+    CVVX, CVVY, CVVZ,  // velocity in the viscous term (Adami no-slip walls only: extrapolated)
+    CWALL,             // 1 for a particle of the wall group, else 0 (walls only)
     CSUM0, CSUM1, CSUM2,
     NCOLUMNS
   };
-  double **col;
+  static_assert(NCOLUMNS <= 31, "columns_set holds a bit per column");
+  double *col[NCOLUMNS];
+  double *colstore;          // the storage of the used columns, then the zero column
+  int columns_set;           // bit c: column c has storage
+  bool column_used(int c) const;
   // particle i of a pair loop, loaded once per i
   struct Particle {
     double x[2], v[2];    // x and y of position and velocity
     double m, prho2, rhoinv, mu, z, vz, h, c;
+    double xm[2], zm;     // midpoint position (the continuity rate)
     double vv[3];
     double wall;
   };
@@ -148,12 +161,13 @@ class PairSPHGrid : public Pair {
   void grow(int);
   void prepare_particles(int n);
   void prepare_state(int n);
+  void mass_weighted_columns(int from, int to);
   void density_summation();
   void density_rate();
   void wall_state();
   void forces();
 
-  template <class G> void symmetric_pair_sum(double *out, G &&g);
+  template <class G> void symmetric_pair_sum(double *out, double scale, G &&g);
   template <int DIM, class SHAPE, bool VARH> void eval_density();
   template <int DIM, class SHAPE> void eval_wall();
   template <int DIM, class SHAPE> void call_rate();

@@ -203,3 +203,30 @@ def test_pair_sums_do_not_depend_on_memory_order_or_newton(dim, kernel, hvar, tm
             scale = np.abs(ref[c]).max()
             assert scale > 0.0
             np.testing.assert_allclose(d[c], ref[c], rtol=0, atol=100 * 8 * EPS * scale, err_msg=f"{key} {c}")
+
+
+@pytest.mark.mpi
+def test_a_new_pair_style_gets_the_columns_its_terms_read(tmp_path):
+    # The pair loops read per-particle columns, and a deck's terms decide
+    # which of them have storage (the sound speed only with artificial
+    # viscosity). A second pair_style command on the same pair adds the term:
+    # its forces must be those of a deck that had it from the start, not
+    # those of a sound speed left at zero.
+    h = 1.0e-3
+    base = ORDER.format(dim=2, sort=1, newton="on", side=16.0 * h, z="-0.5e-3 0.5e-3", n=1200,
+                        kernel="wendland/c2", skin=0.2 * h, h=0.6 * h, hvar=0.0).replace("PLUGIN", PLUGIN)
+    first = base.replace("artificial 0.1 0.1", "")
+    first = first.replace("dump d all", "run 0\npair_style sphgrid wendland/c2 artificial 0.1 0.1\n"
+                          "pair_coeff * * tait 1000.0 10.0 7.0 mu 1.0e-3\ndump d all")
+    run_lmp(base, tmp_path / "from_start", np_=NP).ok()
+    run_lmp(first, tmp_path / "added", np_=NP).ok()
+    ref = read_dump(tmp_path / "from_start" / "f.dump")
+    got = read_dump(tmp_path / "added" / "f.dump")
+    np.testing.assert_array_equal(got["id"], ref["id"])
+    for c in ["fx", "fy", "d_drho"]:
+        scale = np.abs(ref[c]).max()
+        np.testing.assert_allclose(got[c], ref[c], rtol=0, atol=100 * 8 * EPS * scale, err_msg=c)
+    # and the artificial term is there: without it the forces differ
+    run_lmp(base.replace("artificial 0.1 0.1", ""), tmp_path / "without", np_=NP).ok()
+    plain = read_dump(tmp_path / "without" / "f.dump")
+    assert np.abs(plain["fx"] - ref["fx"]).max() > 1.0e-6 * np.abs(ref["fx"]).max()
