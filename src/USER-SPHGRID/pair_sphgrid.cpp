@@ -720,18 +720,13 @@ void PairSPHGrid::prepare_state(int n)
   const double *rho = fix->rho();
   double *p = fix->pressure();
   double *const prho2 = col[CPRHO2], *const rhoinv = col[CRHOINV];
-  const double *const m = col[CM], *const mu = col[CMU];
-  double *const mprho2 = col[CMPRHO2], *const mrhoinv = col[CMRHOINV], *const mmurho = col[CMMURHO];
   for (int i = 0; i < n; i++) {
     const double r = rho[i];
     p[i] = mat[type[i]].pressure(r);
     rhoinv[i] = 1.0 / r;
     prho2[i] = p[i] * rhoinv[i] * rhoinv[i];
-    // (mass_weighted_columns(), in the same pass)
-    mprho2[i] = m[i] * prho2[i];
-    mrhoinv[i] = m[i] * rhoinv[i];
-    mmurho[i] = mrhoinv[i] * mu[i];
   }
+  mass_weighted_columns(0, n);
   if (av_alpha > 0.0 || av_beta > 0.0)
     for (int i = 0; i < n; i++) col[CC][i] = mat[type[i]].sound_speed(rho[i]);
 }
