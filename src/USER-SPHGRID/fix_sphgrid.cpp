@@ -38,6 +38,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
@@ -338,10 +339,15 @@ void FixSPHGrid::half_step(bool drift)
   const double *rmass = atom->rmass, *mass = atom->mass;
   const int *type = atom->type, *mask = atom->mask;
   const int nlocal = atom->nlocal;
+  const bool everyone = igroup == 0;    // group all (group 0): no mask test
+  // per type dt/2 / m (no division per particle unless masses are per atom)
+  std::vector<double> dtfm_type(atom->ntypes + 1, 0.0);
+  if (!rmass)
+    for (int t = 1; t <= atom->ntypes; t++) dtfm_type[t] = dtf / mass[t];
 
   for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const double dtfm = dtf / (rmass ? rmass[i] : mass[type[i]]);
+    if (!everyone && !(mask[i] & groupbit)) continue;
+    const double dtfm = rmass ? dtf / rmass[i] : dtfm_type[type[i]];
     v[i][0] += dtfm * f[i][0];
     v[i][1] += dtfm * f[i][1];
     v[i][2] += dtfm * f[i][2];

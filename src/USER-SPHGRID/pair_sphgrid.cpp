@@ -1015,7 +1015,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
     bool inside = valid & (rsq < suppsq);
     if (WALLS) inside = inside & !((pi.wall != 0.0) & (WL[j] != 0.0));
     const double F = inside ? (VARH ? KE::gradient_factor_inside(sqrt(rsq), hinv)
-                                    : SHAPE::dfq_inside(sqrt(rsq) * hinv))
+                                    : SHAPE::dfq_r(sqrt(rsq), hinv))
                             : 0.0;
     return (DIM == 3 ? vx * dx + vy * dy + vz * dz : vx * dx + vy * dy) * F;
   });
@@ -1259,7 +1259,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       //   f = g (press (x_i - x_j) + K v_ij),  press and K carrying m_j
       // (the kernel first, the select after: a select around it leaves some
       // variants scalar)
-      const double dfq = SHAPE::dfq_inside(sqrt(rsq) * hinv);
+      const double dfq = SHAPE::dfq_r(sqrt(rsq), hinv);
       const double g = (valid & inside) ? mi_gscale * dfq : 0.0;
 
       // pressure (Monaghan 1992, eq. 3.3): - m_j (p_i/rho_i^2 + p_j/rho_j^2)

@@ -29,7 +29,8 @@ namespace SPHGrid {
   static constexpr double MY_PI_ = 3.14159265358979323846;
 
   // Each shape gives, for q < kappa, f(q) = f_inside(q) and
-  // f'(q)/q = dfq_scale * dfq_inside(q)
+  // f'(q)/q = dfq_scale * dfq_inside(q), and dfq_r(r, hinv) = dfq_inside(r hinv)
+  // in the fewest operations its polynomial allows (what the pair loops call)
   // (so that grad_i W = sigma/h^(d+2) * f'(q)/q * r_ij) and sigma_d for
   // d = 2, 3. f'(q)/q is bounded at q = 0 for every shape. The _inside
   // forms check no support: the pair loops have checked it. The constant factor
@@ -52,6 +53,7 @@ namespace SPHGrid {
       const double t = 2.0 - q;
       return -0.75 * t * t / q;
     }
+    static inline double dfq_r(double r, double hinv) { return dfq_inside(r * hinv); }
   };
 
   struct QuinticSpline {
@@ -69,6 +71,7 @@ namespace SPHGrid {
       if (q < 1.0e-8) return -120.0;
       return (-5.0 * p4(3.0 - q) + 30.0 * p4(2.0 - q) - 75.0 * p4(1.0 - q)) / q;
     }
+    static inline double dfq_r(double r, double hinv) { return dfq_inside(r * hinv); }
   };
 
   struct WendlandC2 {
@@ -85,6 +88,13 @@ namespace SPHGrid {
     static inline double dfq_inside(double q)
     {
       const double t = 1.0 - 0.5 * q;
+      return t * t * t;
+    }
+    // t = 1 - r (hinv / 2): one multiply-add for q and t (hinv / 2 is
+    // exact, so this is 1 - q/2 rounded once)
+    static inline double dfq_r(double r, double hinv)
+    {
+      const double t = 1.0 - r * (0.5 * hinv);
       return t * t * t;
     }
   };
@@ -105,6 +115,7 @@ namespace SPHGrid {
       const double t = 1.0 - 0.5 * q, t2 = t * t;
       return (1.0 + 2.5 * q) * (t2 * t2 * t);
     }
+    static inline double dfq_r(double r, double hinv) { return dfq_inside(r * hinv); }
   };
 
   // Evaluation for a fixed shape and dimension: the form the pair loops inline.
