@@ -37,6 +37,35 @@ def perf_cycles(n, steps):
     return vals
 
 
+def perf_split(n, steps):
+    """Shares of the run's samples (perf record, cpu-clock when the machine
+    has no hardware counters) in the force loop, in the continuity-rate loop
+    and in the whole pair style."""
+    e = common.env()
+    data = common.RESULTS / "throughput.perf.data"
+    cmd = ["perf", "record", "-q", "-o", str(data), e["SPHGRID_LMP"], "-in", str(common.HERE / "in.speed.sphgrid"),
+           "-log", "none", "-screen", "none", "-var", "plugin", e["SPHGRID_PLUGIN"], "-var", "n", str(n), "-var",
+           "dim", "3", "-var", "steps", str(steps)]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=common.RESULTS)
+    if p.returncode != 0:
+        return {}
+    rep = subprocess.run(["perf", "report", "-i", str(data), "--stdio", "--no-children", "--sort", "symbol"],
+                         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True).stdout
+    data.unlink(missing_ok=True)
+    share = {"force": 0.0, "rate": 0.0, "pair": 0.0}
+    for line in rep.splitlines():
+        m = re.match(r"\s*([0-9.]+)%\s+\[\.\]\s+(.*)", line)
+        if not m:
+            continue
+        if "PairSPHGrid::" in m.group(2):
+            share["pair"] += float(m.group(1)) / 100.0
+        if "PairSPHGrid::eval_forces<3" in m.group(2):
+            share["force"] += float(m.group(1)) / 100.0
+        elif "PairSPHGrid::eval_rate<3" in m.group(2):
+            share["rate"] += float(m.group(1)) / 100.0
+    return share
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=32)
@@ -69,6 +98,15 @@ def main():
             row["instructions_total"] = pc.get("instructions")
             row["cycles_per_pair"] = pc["cycles"] * (r0["pair"] / r0["wall"]) / (pairs * a.steps)
             row["ghz"] = pc["cycles"] / r0["wall"] / 1e9
+    if a.perf and shutil.which("perf"):
+        sp = perf_split(a.n, a.steps)
+        if sp.get("force", 0.0) > 0.0:
+            # the force loop's time: its share of the pair style's samples in a
+            # run of the same steps, times the median Pair time
+            row["force_share"], row["rate_share"], row["pair_share"] = sp["force"], sp["rate"], sp["pair"]
+            row["force_s_per_step"] = pair_time * sp["force"] / sp["pair"]
+            row["pairs_per_s_force_loop"] = pairs / row["force_s_per_step"]
+            row["pairs_per_s_rate_loop"] = pairs / (pair_time * sp["rate"] / sp["pair"])
     md = ["# Pair throughput (3D, 1 rank)", "",
           f"bench/throughput.py; periodic 3D speed deck, {row['atoms']} particles, Wendland C2 h = 1.5 dx, "
           f"Morris viscosity, continuity density; median of {a.rounds} runs of {a.steps} steps.", "",
@@ -86,6 +124,14 @@ def main():
     if "cycles_per_pair" in row:
         md += ["", f"perf stat: {row['ghz']:.2f} GHz average clock over the run; about "
                    f"{row['cycles_per_pair']:.0f} cycles per pair inside the support."]
+    if "pairs_per_s_force_loop" in row:
+        md += ["", f"perf record, one run of the same steps: of the pair style's samples the force loop "
+                   f"(eval_forces) took {100 * row['force_share'] / row['pair_share']:.0f} % and the "
+                   f"continuity-rate loop {100 * row['rate_share'] / row['pair_share']:.0f} %; with the median "
+                   "Pair time the force loop processed "
+                   f"{row['pairs_per_s_force_loop']:.3g} pairs inside the support per second and the rate loop "
+                   f"{row['pairs_per_s_rate_loop']:.3g} (the Pair time also holds the column refresh and the "
+                   "communication)."]
     common.save("throughput", {"benchmark": "throughput", "rounds": a.rounds, "row": row}, "\n".join(md) + "\n")
     print("\n".join(md))
 
