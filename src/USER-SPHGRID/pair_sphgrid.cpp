@@ -596,16 +596,14 @@ bool PairSPHGrid::column_used(int c) const
   switch (c) {
     case CC:
       return av_alpha > 0.0 || av_beta > 0.0;
-    case CVVX:
+    case CVVX:    // the viscous velocity: with walls the loops read it for every pair
     case CVVY:
     case CVVZ:
-      return wall_mode == ADAMI_NOSLIP;
     case CWALL:
       return wall_mode != NO_WALL;
     case CZ:
     case CZM:
     case CVZ:
-      return domain->dimension == 3;
     case CSUM2:    // the z forces; in 2d the density loops use CSUM0 only
       return domain->dimension == 3;
     default:
@@ -687,7 +685,7 @@ void PairSPHGrid::prepare_particles(int n)
   const double *h = fix->h();
   const int *mask = atom->mask;
   const int dim = domain->dimension;
-  const bool walls = wall_mode != NO_WALL, noslip = wall_mode == ADAMI_NOSLIP;
+  const bool walls = wall_mode != NO_WALL;
   // the continuity rate's midpoint x^{n+1/2} = x^{n+1} - dt/2 v^{n+1/2}
   // (at set-up no step is taken: the current positions)
   const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
@@ -702,11 +700,13 @@ void PairSPHGrid::prepare_particles(int n)
     c[CMU][i] = mat[type[i]].mu;
     c[CH][i] = h[i];
   }
-  if (noslip)
-    for (int i = 0; i < n; i++)
-      for (int k = 0; k < 3; k++) c[CVVX + k][i] = v[i][k];
+  // with walls the viscous term reads the viscous velocity, v but for the
+  // wall particles of no-slip walls (wall_state())
   if (walls)
-    for (int i = 0; i < n; i++) c[CWALL][i] = (mask[i] & wallbit) ? 1.0 : 0.0;
+    for (int i = 0; i < n; i++) {
+      for (int k = 0; k < 3; k++) c[CVVX + k][i] = v[i][k];
+      c[CWALL][i] = (mask[i] & wallbit) ? 1.0 : 0.0;
+    }
   // a window's lanes past the last particle read zeros
   for (int k = 0; k < NCOLUMNS; k++)
     if (column_used(k))

@@ -110,7 +110,7 @@ class PairSPHGrid : public Pair {
     CMU,               // dynamic viscosity
     CH,                // smoothing length
     CC,                // sound speed (artificial viscosity only)
-    CVVX, CVVY, CVVZ,  // velocity in the viscous term (Adami no-slip walls only: extrapolated)
+    CVVX, CVVY, CVVZ,  // velocity in the viscous term (walls only; Adami no-slip walls: extrapolated)
     CWALL,             // 1 for a particle of the wall group, else 0 (walls only)
     CSUM0, CSUM1, CSUM2,
     NCOLUMNS

@@ -158,3 +158,30 @@ def test_frozen_walls(tmp_path):
                key=lambda a: ((F / (2 * nu) * (y + a) * (L + a - y) - u) ** 2).sum())
     assert 0.0 < best < dx, best
     assert y.min() > 0.0 and y.max() < L
+
+
+def test_freeslip_walls_let_the_fluid_shear_decay(tmp_path):
+    # Free-slip walls take no shear from the fluid, but the fluid shears
+    # itself: u = U cos(pi y / L) between free-slip walls at y = 0 and L is a
+    # mode of the channel (du/dy = 0 at both walls) and decays as
+    # exp(-nu pi^2 t / L^2). Run to nu pi^2 t / L^2 = 0.5 (decay to 0.61).
+    # The SPH viscous operator of Morris et al. (1997) underestimates k^2 by
+    # O((k h)^2) (k h = 0.63 here, h = 2 dx) and the wall rows see part of
+    # a kernel, so the decay is checked to 15 % of its exponent; a fluid that
+    # did not shear itself (no viscous term between fluid particles) would
+    # not decay at all.
+    L, U, nu = 1.0e-3, 1.0e-4, 1.0e-6
+    steps = 51
+    deck = FREESLIP.replace("fix drive fluid gravity 1.0e-4 vector 1 0 0", "").replace(
+        "run 500", f"run {steps}").replace("dump d all custom 500", f"dump d all custom {steps}")
+    deck = deck.replace("timestep 1.0e-3", f"variable u atom {U}*cos(PI*y/{L})\nvelocity fluid set v_u 0 0\n"
+                        "timestep 1.0e-3")
+    run_lmp(deck, tmp_path).ok()
+    d = read_dump(tmp_path / "fs.dump")
+    fluid = d["type"] == 1
+    assert np.unique(d["y"][fluid]).size >= 10
+    c = np.cos(np.pi * d["y"][fluid] / L)
+    amp = (d["vx"][fluid] * c).sum() / (c * c).sum()
+    exponent = nu * np.pi ** 2 * steps * 1.0e-3 / L ** 2
+    measured = -np.log(amp / U)
+    assert abs(measured - exponent) <= 0.15 * exponent, (measured, exponent)
