@@ -1014,9 +1014,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
     }
     bool inside = valid & (rsq < suppsq);
     if (WALLS) inside = inside & !((pi.wall != 0.0) & (WL[j] != 0.0));
-    const double F = inside ? (VARH ? KE::gradient_factor_inside(sqrt(rsq), hinv)
-                                    : SHAPE::dfq_r(sqrt(rsq), hinv))
-                            : 0.0;
+    const double F = inside ? (VARH ? KE::gradient_scale(hinv) : 1.0) * SHAPE::dfq_r(sqrt(rsq), hinv) : 0.0;
     return (DIM == 3 ? vx * dx + vy * dy + vz * dz : vx * dx + vy * dy) * F;
   });
 }

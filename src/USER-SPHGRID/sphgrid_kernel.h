@@ -140,10 +140,10 @@ namespace SPHGrid {
     // pair besides the shape's polynomial
     static inline double gradient_factor_inside(double r, double hinv)
     {
-      return gradient_scale(hinv) * SHAPE::dfq_inside(r * hinv);
+      return gradient_scale(hinv) * SHAPE::dfq_r(r, hinv);
     }
     // its factor of h, sigma dfq_scale / h^(d+2): gradient_factor_inside(r, hinv)
-    // = gradient_scale(hinv) * SHAPE::dfq_inside(r * hinv), for loops that fold
+    // = gradient_scale(hinv) * SHAPE::dfq_r(r, hinv), for loops that fold
     // more constants into it
     static inline double gradient_scale(double hinv) { return sigma * SHAPE::dfq_scale * (hpow(hinv) * hinv * hinv); }
   };
