@@ -93,6 +93,16 @@ def parse(out):
     if mm:
         r.update(windows=float(mm.group(3)), in_windows=float(mm.group(2)) / 100.0, lanes=int(mm.group(4)),
                  blocks=float(mm.group(5)))
+    # its pruned windows (pair_style sphgrid prune) at set-up, and the prunes of the run
+    mm = re.search(r"pair sphgrid: pruned to the support \+ ([0-9.eE+-]+): ([0-9.]+) candidates per particle in "
+                   r"([0-9.]+) windows and ([0-9.]+) gathered blocks, (\d+) lanes per particle \((\d+) without", out)
+    if mm:
+        r.update(prune_margin=float(mm.group(1)), pruned_candidates=float(mm.group(2)),
+                 pruned_windows=float(mm.group(3)), pruned_blocks=float(mm.group(4)),
+                 pruned_lanes=int(mm.group(5)), unpruned_lanes=int(mm.group(6)))
+    mm = re.search(r"pair sphgrid: ([0-9.]+) prunes and ([0-9.]+) list builds per rank in (\d+) steps", tail)
+    if mm:
+        r.update(prunes=float(mm.group(1)), list_builds=float(mm.group(2)))
     mm = re.search(r"Neighbor list builds = (\d+)", tail)
     if mm:
         r["builds"] = int(mm.group(1))

@@ -9,6 +9,7 @@ py=../.venv/bin/python
 run() { echo "== bench/$*"; "$py" "$@"; }
 run terms.py
 run windows.py
+run prune.py
 run grid.py
 run scaling.py --dim 2
 run scaling.py --dim 3

@@ -90,6 +90,13 @@ def main():
         lanes = (r0["windows"] + r0["blocks"]) * r0["lanes"] * r0["atoms"]
         row.update(windows_per_particle=r0["windows"], blocks_per_particle=r0["blocks"], lanes=r0["lanes"],
                    candidates_in_windows=r0["in_windows"], lanes_computed=lanes, useful_lanes=pairs / lanes)
+    if "pruned_lanes" in r0:
+        # between LAMMPS's list builds the loops walk the pruned windows (pair_style sphgrid prune auto)
+        lanes = r0["pruned_lanes"] * r0["atoms"]
+        row.update(pruned_windows_per_particle=r0["pruned_windows"], pruned_blocks_per_particle=r0["pruned_blocks"],
+                   prune_margin=r0["prune_margin"], prunes=r0.get("prunes"), list_builds=r0.get("list_builds"),
+                   unpruned_lanes_computed=r0["unpruned_lanes"] * r0["atoms"], lanes_computed=lanes,
+                   useful_lanes=pairs / lanes)
     if a.perf and shutil.which("perf"):
         pc = perf_cycles(a.n, a.steps)
         if "cycles" in pc:
@@ -121,6 +128,13 @@ def main():
                    f"{row['lanes_computed'] / row['atoms']:.0f} lanes computed per particle per pass for "
                    f"{pairs / row['atoms']:.1f} pairs inside the support, {100 * row['useful_lanes']:.0f} % of the "
                    "lanes useful."]
+    if "pruned_windows_per_particle" in row:
+        md += ["", f"Pruned at set-up to the support + {row['prune_margin']:.3g} m: "
+                   f"{row['pruned_windows_per_particle']:.2f} windows and {row['pruned_blocks_per_particle']:.2f} "
+                   f"gathered blocks per particle, {row['lanes_computed'] / row['atoms']:.0f} lanes per particle per "
+                   f"pass ({row['unpruned_lanes_computed'] / row['atoms']:.0f} without pruning), "
+                   f"{100 * row['useful_lanes']:.0f} % of them useful; {row['prunes']:.0f} prunes and "
+                   f"{row['list_builds']:.0f} list builds in {a.steps} steps."]
     if "cycles_per_pair" in row:
         md += ["", f"perf stat: {row['ghz']:.2f} GHz average clock over the run; about "
                    f"{row['cycles_per_pair']:.0f} cycles per pair inside the support."]

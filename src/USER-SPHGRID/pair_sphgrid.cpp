@@ -95,11 +95,34 @@ static constexpr int WINDOW_MIN = SPHGRID_WINDOW_MIN;
 #endif
 // a rest of at most this many j is run pair by pair, not gathered
 static constexpr int SCALAR_REST_MAX = SPHGRID_SCALAR_REST_MAX;
+#ifndef SPHGRID_PRUNE_INTERVAL    // -DSPHGRID_PRUNE_INTERVAL=N overrides (for measurements)
+#define SPHGRID_PRUNE_INTERVAL 10
+#endif
+#ifndef SPHGRID_PRUNED_WINDOW_MIN
+#define SPHGRID_PRUNED_WINDOW_MIN 1
+#endif
+static constexpr int PRUNED_WINDOW_MIN = SPHGRID_PRUNED_WINDOW_MIN;
+// prune auto: the margin that the particles' drift fills in this many steps
+static constexpr double PRUNE_INTERVAL = SPHGRID_PRUNE_INTERVAL;
+// a list that lived fewer steps than this is not pruned at its next build
+static constexpr int PRUNE_MIN_LIFE = 4;
 
 namespace {
 // a lane's bit in a window's mask (an array, not 1 << k: GCC does not
 // vectorise the loop over a variable shift)
 const int LANE_BIT[8] = {1, 2, 4, 8, 16, 32, 64, 128};
+const long long LANE_BIT64[8] = {1, 2, 4, 8, 16, 32, 64, 128};
+// the number of bits set in a window's mask
+inline int popcount8(int b)
+{
+#if defined(__GNUC__)
+  return __builtin_popcount(b);
+#else
+  int n = 0;
+  for (int k = 0; k < 8; k++) n += (b >> k) & 1;
+  return n;
+#endif
+}
 }    // namespace
 static_assert(SPHGRID_LANES <= 8, "a window's lanes are the 8 bits of an unsigned char");
 
@@ -107,10 +130,11 @@ template <class BODY> SPHGRID_INLINE inline void PairSPHGrid::for_neighbors(int 
 {
   // (locals, not members: a member read in the loop becomes a masked load of
   // a pointer, which keeps GCC from vectorising it)
-  const int *const first = win_first, *const rest = rest_j;
-  const unsigned char *const bits = win_bits;
-  const int e1 = win_start[ii + 1];
-  for (int e = win_start[ii]; e < e1; e++) {
+  const Windows &w = *win;
+  const int *const first = w.first, *const rest = w.rest;
+  const unsigned char *const bits = w.bits;
+  const int e1 = w.start[ii + 1];
+  for (int e = w.start[ii]; e < e1; e++) {
     const int j0 = first[e];
     const int b = bits[e];
 #pragma omp simd simdlen(SPHGRID_LANES)
@@ -119,7 +143,7 @@ template <class BODY> SPHGRID_INLINE inline void PairSPHGrid::for_neighbors(int 
     }
   }
   // a short rest costs less pair by pair than as a gathered block
-  const int r0 = rest_start[ii], r1 = rest_start[ii + 1];
+  const int r0 = w.rest_start[ii], r1 = w.rest_start[ii + 1];
   if (r1 - r0 <= SCALAR_REST_MAX) {
     for (int q = r0; q < r1; q++) body(0, rest[q], true);
     return;
@@ -166,11 +190,20 @@ PairSPHGrid::PairSPHGrid(LAMMPS *lmp) : Pair(lmp)
   colstore = nullptr;
   columns_set = 0;
   h_min = 0.0;
-  win_start = win_first = rest_start = rest_j = nullptr;
-  win_bits = nullptr;
-  win_start_max = win_max = rest_max = 0;
+  listwin = prunedwin = Windows{nullptr, nullptr, nullptr, nullptr, nullptr, 0, 0, 0};
+  win = &listwin;
   win_ncalls = -1;
   win_pairs = 0;
+  prune_mode = PRUNE_AUTO;
+  prune_user = prune_margin = 0.0;
+  prune_rate = -1.0;
+  prune_step = last_drift_step = -1;
+  last_drift = 0.0;
+  drift_tracked = false;
+  list_step = list_life = -1;
+  xprune = nullptr;
+  xprune_len = 0;
+  nprune = nrebuild = nsteps_run = 0;
 
   wallsum = vwall = nullptr;
   stage = COMM_RHO;
@@ -188,11 +221,9 @@ PairSPHGrid::~PairSPHGrid()
     delete[] htype_mean;
   }
   memory->destroy(colstore);
-  memory->destroy(win_start);
-  memory->destroy(win_first);
-  memory->destroy(win_bits);
-  memory->destroy(rest_start);
-  memory->destroy(rest_j);
+  listwin.destroy(memory);
+  prunedwin.destroy(memory);
+  memory->destroy(xprune);
   memory->destroy(wallsum);
   memory->destroy(vwall);
   delete[] wallgroup_name;
@@ -241,6 +272,9 @@ void PairSPHGrid::settings(int narg, char **arg)
   av_alpha = av_beta = 0.0;
   eps = 0.01;
   eta = 0.01;
+  prune_mode = PRUNE_AUTO;
+  prune_user = 0.0;
+  prune_rate = -1.0;
   wall_accel[0] = wall_accel[1] = wall_accel[2] = 0.0;
   delete[] wallgroup_name;
   wallgroup_name = nullptr;
@@ -313,10 +347,23 @@ void PairSPHGrid::settings(int narg, char **arg)
         error->all(FLERR, "pair_style sphgrid eps {} is out of range: use 0 <= eps <= 1 (default 0.01)",
                    eps);
       iarg += 2;
+    } else if (kw == "prune") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid prune", error);
+      const std::string v = arg[iarg + 1];
+      if (v == "auto") prune_mode = PRUNE_AUTO;
+      else if (v == "no") prune_mode = PRUNE_NO;
+      else {
+        prune_mode = PRUNE_MARGIN;
+        prune_user = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+        if (!(prune_user > 0.0))
+          error->all(FLERR, "pair_style sphgrid prune {}: the margin must be a distance > 0 (or auto, "
+                     "or no)", v);
+      }
+      iarg += 2;
     } else
       error->all(FLERR,
                  "Unknown pair_style sphgrid keyword '{}': use density, viscosity, eta, "
-                 "artificial, wall, accel, bins or eps",
+                 "artificial, wall, accel, bins, eps or prune",
                  kw);
   }
   if (wall_mode == NO_WALL && (wall_accel[0] != 0.0 || wall_accel[1] != 0.0 || wall_accel[2] != 0.0))
@@ -446,6 +493,15 @@ void PairSPHGrid::init_style()
 
   fix->init_state(this);
   win_ncalls = -1;    // a new run's lists: Neighbor::init() restarts ncalls
+  prune_step = list_step = list_life = -1;
+  drift_tracked = false;
+  nprune = nrebuild = nsteps_run = 0;
+  if (prune_mode == PRUNE_MARGIN && prune_user > neighbor->skin)
+    error->all(FLERR,
+               "pair_style sphgrid prune {:.8g} is larger than the neighbor skin {:.8g}, where the "
+               "list itself holds every pair the margin would keep: use a margin below the skin, "
+               "or prune auto",
+               prune_user, neighbor->skin);
 
   h_statistics();
 
@@ -649,11 +705,20 @@ void PairSPHGrid::compute(int eflag, int vflag)
   if (nall > nmax || !colstore || (wall_mode != NO_WALL && !wallsum)) nmax = 0;
   grow(nall);
 
-  if (win_ncalls != neighbor->ncalls) {
+  const bool rebuilt = win_ncalls != neighbor->ncalls;
+  if (rebuilt) {
     build_windows();
-    if (update->setupflag) window_statistics();
+    nrebuild++;
+    list_life = list_step >= 0 ? update->ntimestep - list_step : -1;
+    list_step = update->ntimestep;
   }
-  prepare_particles(nall);
+  // the drift since the last prune is measured as the columns are filled
+  const bool fresh = rebuilt || update->setupflag;
+  const bool track = prune_mode != PRUNE_NO && !fresh && drift_tracked && nall <= xprune_len;
+  prepare_particles(nall, track);
+  prune_if_needed(fresh, track);
+  if (rebuilt && update->setupflag) window_statistics();
+  if (!update->setupflag) nsteps_run++;
 
   // rho^{n+1}: by summation, or the continuity rate at this step's midpoint,
   // which fix sphgrid adds to rho (rho^{n+1} = rho^n + dt drho/dt); then the
@@ -676,33 +741,25 @@ void PairSPHGrid::compute(int eflag, int vflag)
    per-particle quantities of the pair loop, for owned and ghost particles
 ------------------------------------------------------------------------- */
 
-void PairSPHGrid::prepare_particles(int n)
+void PairSPHGrid::prepare_particles(int n, bool track)
 {
+  const bool d3 = domain->dimension == 3;
+  if (track) last_drift = d3 ? fill_columns<3, true>(n) : fill_columns<2, true>(n);
+  else d3 ? fill_columns<3, false>(n) : fill_columns<2, false>(n);
+
   const int *type = atom->type;
   const double *rmass = atom->rmass;
   const double *mass = atom->mass;
-  double **x = atom->x, **v = atom->v;
-  const double *h = fix->h();
+  double **v = atom->v;
   const int *mask = atom->mask;
-  const int dim = domain->dimension;
-  const bool walls = wall_mode != NO_WALL;
-  // the continuity rate's midpoint x^{n+1/2} = x^{n+1} - dt/2 v^{n+1/2}
-  // (at set-up no step is taken: the current positions)
-  const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
   double *const *c = col;
   for (int i = 0; i < n; i++) {
-    for (int k = 0; k < dim; k++) {
-      c[CX + k][i] = x[i][k];
-      c[CVX + k][i] = v[i][k];
-      c[CXM + k][i] = x[i][k] - half_dt * v[i][k];
-    }
     c[CM][i] = rmass ? rmass[i] : mass[type[i]];
     c[CMU][i] = mat[type[i]].mu;
-    c[CH][i] = h[i];
   }
   // with walls the viscous term reads the viscous velocity, v but for the
   // wall particles of no-slip walls (wall_state())
-  if (walls)
+  if (wall_mode != NO_WALL)
     for (int i = 0; i < n; i++) {
       for (int k = 0; k < 3; k++) c[CVVX + k][i] = v[i][k];
       c[CWALL][i] = (mask[i] & wallbit) ? 1.0 : 0.0;
@@ -711,6 +768,42 @@ void PairSPHGrid::prepare_particles(int n)
   for (int k = 0; k < NCOLUMNS; k++)
     if (column_used(k))
       for (int i = n; i < n + LANES; i++) c[k][i] = 0.0;
+}
+
+// position, velocity, midpoint and h columns; with DRIFT, the drift since
+// the last prune (prune_if_needed()) as they are written
+template <int DIM, bool DRIFT> double PairSPHGrid::fill_columns(int n)
+{
+  double **x = atom->x, **v = atom->v;
+  const double *h = fix->h();
+  // the continuity rate's midpoint x^{n+1/2} = x^{n+1} - dt/2 v^{n+1/2}
+  // (at set-up no step is taken: the current positions)
+  const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
+  double *const *c = col;
+  const double *const X0 = xprune, *const H0 = xprune + 3 * xprune_len;
+  double d2 = 0.0, dh = 0.0;
+  for (int i = 0; i < n; i++) {
+    double a = 0.0, b = 0.0;
+    for (int k = 0; k < DIM; k++) {
+      const double xk = x[i][k], xm = xk - half_dt * v[i][k];
+      c[CX + k][i] = xk;
+      c[CVX + k][i] = v[i][k];
+      c[CXM + k][i] = xm;
+      if (DRIFT) {
+        const double d = xk - X0[k * xprune_len + i], m = xm - X0[k * xprune_len + i];
+        a += d * d;
+        b += m * m;
+      }
+    }
+    c[CH][i] = h[i];
+    if (DRIFT) {
+      const double e = fabs(h[i] - H0[i]);
+      d2 = d2 > a ? d2 : a;
+      d2 = d2 > b ? d2 : b;
+      dh = dh > e ? dh : e;
+    }
+  }
+  return DRIFT ? 2.0 * sqrt(d2) + kern.support() * dh : 0.0;
 }
 
 // the pressure and what the force loop reads of the density, from rho^{n+1}
@@ -769,6 +862,36 @@ SPHGRID_INLINE inline PairSPHGrid::Particle PairSPHGrid::particle(int i) const
   return q;
 }
 
+void PairSPHGrid::Windows::reserve(Memory *memory, int nstart, int nwin, int nrest)
+{
+  if (nstart > start_max) {
+    start_max = nstart;
+    memory->destroy(start);
+    memory->destroy(rest_start);
+    memory->create(start, start_max, "pair:win_start");
+    memory->create(rest_start, start_max, "pair:rest_start");
+  }
+  if (nwin > win_max) {
+    win_max = MAX(2 * win_max, nwin + 1024);
+    memory->grow(first, win_max, "pair:win_first");
+    memory->grow(bits, win_max, "pair:win_bits");
+  }
+  if (nrest > rest_max) {
+    rest_max = MAX(2 * rest_max, nrest + 1024);
+    memory->grow(rest, rest_max, "pair:rest_j");
+  }
+}
+
+void PairSPHGrid::Windows::destroy(Memory *memory)
+{
+  memory->destroy(start);
+  memory->destroy(first);
+  memory->destroy(bits);
+  memory->destroy(rest_start);
+  memory->destroy(rest);
+  start_max = win_max = rest_max = 0;
+}
+
 /* ----------------------------------------------------------------------
    the windows of the half list (see the header): per list entry, its j
    sorted (an insertion sort: LAMMPS lists them in runs ascending per bin),
@@ -781,13 +904,8 @@ void PairSPHGrid::build_windows()
   const int inum = list->inum;
   const int *ilist = list->ilist, *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
-  if (inum + 1 > win_start_max) {
-    win_start_max = inum + 1;
-    memory->destroy(win_start);
-    memory->destroy(rest_start);
-    memory->create(win_start, win_start_max, "pair:win_start");
-    memory->create(rest_start, win_start_max, "pair:rest_start");
-  }
+  Windows &L = listwin;
+  L.reserve(memory, inum + 1, 0, 0);
   std::vector<int> js;
   int nw = 0, nr = 0;
   bigint pairs = 0;
@@ -803,34 +921,176 @@ void PairSPHGrid::build_windows()
       js[p] = j;
     }
     pairs += jnum;
-    win_start[ii] = nw;
-    rest_start[ii] = nr;
+    L.start[ii] = nw;
+    L.rest_start[ii] = nr;
     // at most jnum windows and jnum gathered j more
-    if (nw + jnum > win_max) {
-      win_max = MAX(2 * win_max, nw + jnum + 1024);
-      memory->grow(win_first, win_max, "pair:win_first");
-      memory->grow(win_bits, win_max, "pair:win_bits");
-    }
-    if (nr + jnum > rest_max) {
-      rest_max = MAX(2 * rest_max, nr + jnum + 1024);
-      memory->grow(rest_j, rest_max, "pair:rest_j");
-    }
+    L.reserve(memory, 0, nw + jnum, nr + jnum);
     for (int q = 0; q < jnum;) {
       const int j0 = js[q], q0 = q;
       int b = 0;
       for (; q < jnum && js[q] < j0 + LANES; q++) b |= LANE_BIT[js[q] - j0];
       if (q - q0 >= WINDOW_MIN) {
-        win_first[nw] = j0;
-        win_bits[nw] = (unsigned char) b;
+        L.first[nw] = j0;
+        L.bits[nw] = (unsigned char) b;
         nw++;
       } else
-        for (int p = q0; p < q; p++) rest_j[nr++] = js[p];
+        for (int p = q0; p < q; p++) L.rest[nr++] = js[p];
     }
   }
-  win_start[inum] = nw;
-  rest_start[inum] = nr;
+  L.start[inum] = nw;
+  L.rest_start[inum] = nr;
   win_pairs = pairs;
   win_ncalls = neighbor->ncalls;
+}
+
+/* ----------------------------------------------------------------------
+   Pruning (see the header). The drift since the last prune,
+     2 max_i |x_i - x_i^0| + kappa max_i |h_i - h_i^0|,
+   over owned and ghost particles, bounds how much closer two particles can
+   have come and how much their support can have grown: a pair left out at
+   |x_i^0 - x_j^0| >= kappa hbar^0 + margin stays outside its support while
+   the drift is below the margin. The continuity rate evaluates its pairs at
+   the midpoints x - dt/2 v, so their displacement counts too. Ghosts keep
+   their indices between list builds, and a list build (which any exchange,
+   sort or new ghost set comes with) prunes afresh.
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::prune_if_needed(bool fresh, bool tracked)
+{
+  if (prune_mode == PRUNE_NO) {
+    win = &listwin;
+    return;
+  }
+  const int nall = atom->nlocal + atom->nghost;
+  const bigint step = update->ntimestep;
+  if (!fresh) {
+    if (!tracked) return;    // walking LAMMPS's list to its next build
+    last_drift_step = step;    // last_drift: prepare_particles()
+    if (last_drift < prune_margin) return;
+  }
+  // a list that LAMMPS rebuilds (about) every step, as with neigh_modify
+  // every 1 check no, is walked as it is: a prune costs about half a force
+  // pass, and its list would serve fewer steps than repay that
+  if (fresh && !update->setupflag && list_life >= 0 && list_life < PRUNE_MIN_LIFE) {
+    win = &listwin;
+    drift_tracked = false;
+    return;
+  }
+  // the drift per step since the last prune (the latest drift seen: a list
+  // build renumbers the particles)
+  if (prune_step >= 0 && last_drift_step > prune_step)
+    prune_rate = last_drift / (double) (last_drift_step - prune_step);
+
+  // the margin must hold the continuity rate's midpoints from the start:
+  // at least twice their own drift 2 max |x - dt/2 v - x|
+  const double *const X = col[CX], *const Y = col[CY], *const Z = col[CZ];
+  const double *const XM = col[CXM], *const YM = col[CYM], *const ZM = col[CZM];
+  double m2 = 0.0;
+#pragma omp simd reduction(max : m2)
+  for (int i = 0; i < nall; i++) {
+    const double dx = XM[i] - X[i], dy = YM[i] - Y[i], dz = ZM[i] - Z[i];
+    const double a = dx * dx + dy * dy + dz * dz;
+    m2 = m2 > a ? m2 : a;
+  }
+  const double skin = neighbor->skin;
+  double margin;
+  if (prune_mode == PRUNE_MARGIN) margin = prune_user;
+  else if (prune_rate < 0.0) margin = 0.25 * skin;    // no drift seen yet
+  else margin = MIN(MAX(PRUNE_INTERVAL * prune_rate, skin / 16.0), skin);
+  margin = MAX(margin, 4.0 * sqrt(m2));
+  prune_step = step;
+  last_drift = 0.0;
+  last_drift_step = step;
+  drift_tracked = true;
+  if (margin >= skin) {    // the list itself: pruning would drop next to nothing
+    prune_margin = skin;
+    win = &listwin;
+  } else {
+    prune_windows(margin);
+    win = &prunedwin;
+  }
+  // the positions the drift is measured from (also with the list itself, for the drift rate)
+  if (nall > xprune_len) {
+    xprune_len = atom->nmax > nall ? atom->nmax : nall;
+    memory->destroy(xprune);
+    memory->create(xprune, 4 * xprune_len, "pair:xprune");
+  }
+  const double *const H = col[CH];
+  for (int i = 0; i < nall; i++) {
+    xprune[i] = X[i];
+    xprune[xprune_len + i] = Y[i];
+    xprune[2 * xprune_len + i] = Z[i];
+    xprune[3 * xprune_len + i] = H[i];
+  }
+  nprune++;
+}
+
+// the windows of the pairs within kappa hbar + margin at the current positions
+void PairSPHGrid::prune_windows(double margin)
+{
+  if (h_min != h_max) prune_windows<true>(margin);
+  else prune_windows<false>(margin);
+  prune_margin = margin;
+}
+
+// Branch-free, as the pair loops: the lanes' distances vectorise, a window's
+// kept lanes become a bit mask, and windows and rest are written whether
+// kept or not and counted only if kept (the stores past the end land in
+// the LANES of slack that reserve() adds).
+template <bool VARH> void PairSPHGrid::prune_windows(double margin)
+{
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const Windows &L = listwin;
+  Windows &P = prunedwin;
+  // a window that keeps fewer than WINDOW_MIN pairs moves them to the rest
+  P.reserve(memory, inum + 1, L.start[inum] + LANES,
+            L.rest_start[inum] + (WINDOW_MIN - 1) * L.start[inum] + LANES);
+  const double *const X = col[CX], *const Y = col[CY], *const Z = col[CZ], *const H = col[CH];
+  const double half_kappa = 0.5 * kern.support();
+  const double r_u = 2.0 * half_kappa * h_max + margin, lim_u = r_u * r_u;
+  const int *const Lfirst = L.first, *const Lrest = L.rest, *const Lstart = L.start, *const Lrs = L.rest_start;
+  const unsigned char *const Lbits = L.bits;
+  int *const Pfirst = P.first, *const Prest = P.rest;
+  unsigned char *const Pbits = P.bits;
+  int nw = 0, nr = 0;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xi = X[i], yi = Y[i], zi = Z[i], hi = H[i];
+    // rsq - (kappa hbar + margin)^2: below 0 for a pair to keep
+    const auto excess = [=](int j) SPHGRID_INLINE {
+      const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+      const double r = half_kappa * (hi + H[j]) + margin;
+      return dx * dx + dy * dy + dz * dz - (VARH ? r * r : lim_u);
+    };
+    P.start[ii] = nw;
+    P.rest_start[ii] = nr;
+    for (int e = Lstart[ii]; e < Lstart[ii + 1]; e++) {
+      const int j0 = Lfirst[e];
+      // (64-bit lane bits, as wide as the distances: the reduction vectorises)
+      long long kept = 0;
+#pragma omp simd reduction(| : kept)
+      for (int k = 0; k < LANES; k++) kept |= excess(j0 + k) < 0.0 ? LANE_BIT64[k] : 0;
+      const int keep = (int) kept & Lbits[e];
+      const int n = popcount8(keep);
+      const bool window = n >= PRUNED_WINDOW_MIN;
+      Pfirst[nw] = j0;
+      Pbits[nw] = (unsigned char) keep;
+      nw += window;
+      const int to_rest = window ? 0 : keep;
+      for (int k = 0; k < LANES; k++) {
+        Prest[nr] = j0 + k;
+        nr += (to_rest >> k) & 1;
+      }
+    }
+    for (int q = Lrs[ii]; q < Lrs[ii + 1]; q++) {
+      const int j = Lrest[q];
+      Prest[nr] = j;
+      nr += excess(j) < 0.0;
+    }
+  }
+  P.start[inum] = nw;
+  P.rest_start[inum] = nr;
 }
 
 /* ----------------------------------------------------------------------
@@ -841,19 +1101,44 @@ void PairSPHGrid::build_windows()
 void PairSPHGrid::window_statistics()
 {
   const int inum = list->inum;
-  double local[5] = {(double) inum, (double) win_start[inum], (double) rest_start[inum], 0.0,
-                     (double) win_pairs};
-  for (int ii = 0; ii < inum; ii++) local[3] += (rest_start[ii + 1] - rest_start[ii] + LANES - 1) / LANES;
-  double all[5];
-  MPI_Allreduce(local, all, 5, MPI_DOUBLE, MPI_SUM, world);
-  if (comm->me != 0 || all[0] == 0.0 || all[4] == 0.0) return;
-  const double in_windows = 1.0 - all[2] / all[4];
-  utils::logmesg(lmp,
-                 "pair sphgrid: {:.1f} list candidates per particle, {:.0f} % of them in {:.2f} windows of "
-                 "{} consecutive particles, the rest in {:.2f} gathered blocks{}\n",
-                 all[4] / all[0], 100.0 * in_windows, all[1] / all[0], LANES, all[3] / all[0],
-                 in_windows < 0.25 ? "; sorting the atoms more often (atom_modify sort) would put more "
-                                    "in windows" : "");
+  // per window set (the list's, the pruned one): pairs, windows, pairs in
+  // the rest, gathered blocks, lanes computed
+  double local[12] = {(double) inum, (double) win_pairs};
+  const Windows *sets[2] = {&listwin, win};
+  for (int w = 0; w < 2; w++) {
+    const Windows &S = *sets[w];
+    double *v = local + 2 + 5 * w;
+    for (int e = 0; e < S.start[inum]; e++)
+      for (int k = 0; k < LANES; k++) v[0] += (S.bits[e] & LANE_BIT[k]) != 0;
+    v[0] += S.rest_start[inum];
+    v[1] = S.start[inum];
+    v[2] = S.rest_start[inum];
+    v[4] = LANES * v[1];
+    for (int ii = 0; ii < inum; ii++) {
+      const int nrest = S.rest_start[ii + 1] - S.rest_start[ii];
+      const int blocks = nrest > SCALAR_REST_MAX ? (nrest + LANES - 1) / LANES : 0;
+      v[3] += blocks;
+      v[4] += blocks ? LANES * blocks : nrest;
+    }
+  }
+  double all[12];
+  MPI_Allreduce(local, all, 12, MPI_DOUBLE, MPI_SUM, world);
+  if (comm->me != 0 || all[0] == 0.0 || all[1] == 0.0) return;
+  const double n = all[0];
+  const double *L = all + 2, *P = all + 7;
+  const double in_windows = 1.0 - L[2] / L[0];
+  std::string mesg = fmt::format(
+      "pair sphgrid: {:.1f} list candidates per particle, {:.0f} % of them in {:.2f} windows of "
+      "{} consecutive particles, the rest in {:.2f} gathered blocks{}\n",
+      L[0] / n, 100.0 * in_windows, L[1] / n, LANES, L[3] / n,
+      in_windows < 0.25 ? "; sorting the atoms more often (atom_modify sort) would put more in windows"
+                        : "");
+  if (win == &prunedwin)
+    mesg += fmt::format("pair sphgrid: pruned to the support + {:.4g}: {:.1f} candidates per particle in "
+                        "{:.2f} windows and {:.2f} gathered blocks, {:.0f} lanes per particle ({:.0f} "
+                        "without pruning)\n",
+                        prune_margin, P[0] / n, P[1] / n, P[3] / n, P[4] / n, L[4] / n);
+  utils::logmesg(lmp, mesg);
 }
 
 /* ----------------------------------------------------------------------
@@ -1433,12 +1718,34 @@ void *PairSPHGrid::extract(const char *str, int &dim)
 
 /* ---------------------------------------------------------------------- */
 
+/* ----------------------------------------------------------------------
+   end of a run: how often the windows were pruned
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::finish()
+{
+  if (prune_mode == PRUNE_NO || nsteps_run == 0) return;
+  double local[2] = {(double) nprune, (double) nrebuild}, all[2], margin;
+  MPI_Allreduce(local, all, 2, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(&prune_margin, &margin, 1, MPI_DOUBLE, MPI_MIN, world);
+  if (comm->me == 0)
+    utils::logmesg(lmp,
+                   "pair sphgrid: {:.1f} prunes and {:.1f} list builds per rank in {} steps; last "
+                   "margin {:.4g} ({}, neighbor skin {:.4g})\n",
+                   all[0] / comm->nprocs, all[1] / comm->nprocs, nsteps_run, margin,
+                   prune_mode == PRUNE_AUTO ? "prune auto" : "prune margin", neighbor->skin);
+}
+
+/* ---------------------------------------------------------------------- */
+
 double PairSPHGrid::memory_usage()
 {
   double bytes = Pair::memory_usage();
   bytes += (double) NCOLUMNS * (nmax + LANES) * sizeof(double);
-  bytes += 2.0 * win_start_max * sizeof(int) + (double) win_max * (sizeof(int) + 1);
-  bytes += (double) rest_max * sizeof(int);
+  for (const Windows *w : {&listwin, &prunedwin})
+    bytes += 2.0 * w->start_max * sizeof(int) + (double) w->win_max * (sizeof(int) + 1) +
+        (double) w->rest_max * sizeof(int);
+  bytes += 4.0 * xprune_len * sizeof(double);
   if (wallsum) bytes += 11.0 * nmax * sizeof(double);
   return bytes;
 }

@@ -38,6 +38,7 @@ class PairSPHGrid : public Pair {
   int pack_reverse_comm(int, int, double *) override;
   void unpack_reverse_comm(int, int *, double *) override;
   double memory_usage() override;
+  void finish() override;
 
   // the terms a deck switches on; each is a template bit of the pair loop
   enum Term {
@@ -138,18 +139,48 @@ class PairSPHGrid : public Pair {
   // block of the list would gather LANES records.
   // A window with fewer than WINDOW_MIN pairs is not kept: its j are
   // gathered in blocks of LANES (the rest), where a window would cost more.
-  int *win_start;               // windows of list entry ii: win_start[ii] .. win_start[ii + 1] - 1
-  int *win_first;               // first j of each window
-  unsigned char *win_bits;      // lane k holds a pair of the list: bit k
-  int *rest_start;              // the rest of list entry ii: rest_j[rest_start[ii] .. rest_start[ii + 1] - 1]
-  int *rest_j;
-  int win_start_max, win_max, rest_max;    // allocated lengths
-  bigint win_ncalls;            // neighbor->ncalls of the list the windows were built from
-  bigint win_pairs;             // candidates of the list
+  struct Windows {
+    int *start;             // windows of list entry ii: start[ii] .. start[ii + 1] - 1
+    int *first;             // first j of each window
+    unsigned char *bits;    // lane k holds a pair: bit k
+    int *rest_start;        // the rest of list entry ii: rest[rest_start[ii] .. rest_start[ii + 1] - 1]
+    int *rest;
+    int start_max, win_max, rest_max;    // allocated lengths
+    void reserve(class Memory *, int nstart, int nwin, int nrest);
+    void destroy(class Memory *);
+  };
+  Windows listwin;      // the whole list
+  Windows prunedwin;    // the pairs of the list within the support + prune_margin
+  const Windows *win;   // what the pair loops walk: prunedwin, or listwin without pruning
+  bigint win_ncalls;    // neighbor->ncalls of the list the windows were built from
+  bigint win_pairs;     // candidates of the list
   void build_windows();
   void window_statistics();
   template <class BODY> void for_neighbors(int ii, int i, BODY &&body) const;
 
+  // Pruning (the dynamic pruning of GROMACS's buffered pair lists: Pall et
+  // al., J. Chem. Phys. 153, 134110, 2020): LAMMPS's list holds the pairs within the support +
+  // skin at its build, for as many steps as no particle moves skin/2. Between
+  // its builds the pair loops walk only the pairs that were within the
+  // support + margin at the last prune, pruned again once the particles'
+  // drift since then (twice the largest displacement, plus kappa times the
+  // largest change of h) reaches the margin.
+  enum { PRUNE_AUTO, PRUNE_NO, PRUNE_MARGIN };
+  int prune_mode;
+  double prune_user;      // the margin of prune <distance>
+  double prune_margin;    // margin of the current pruned windows
+  double prune_rate;      // drift per step over the last prune interval (auto: sets the margin)
+  bigint prune_step;      // step of the last prune
+  double *xprune;         // x, y, z and h at the last prune: 4 columns of xprune_len
+  bigint xprune_len;
+  double last_drift;      // the drift at the last check, at step last_drift_step
+  bigint last_drift_step;
+  bool drift_tracked;     // xprune holds the positions of the last prune of this list
+  bigint list_step, list_life;    // step of LAMMPS's last list build; steps the list before it served
+  bigint nprune, nrebuild, nsteps_run;    // prunes, list builds and steps of this run (finish())
+  void prune_windows(double margin);
+  template <bool VARH> void prune_windows(double margin);
+  void prune_if_needed(bool fresh, bool tracked);
 
   double **wallsum;     // Adami sums per wall particle: W, pW, rho r W (3), v W (3)
   double **vwall;       // wall velocity seen by the viscous term
@@ -159,7 +190,8 @@ class PairSPHGrid : public Pair {
   void h_statistics();
   void warn_search_cost();
   void grow(int);
-  void prepare_particles(int n);
+  void prepare_particles(int n, bool track);
+  template <int DIM, bool DRIFT> double fill_columns(int n);
   void prepare_state(int n);
   void mass_weighted_columns(int from, int to);
   void density_summation();

@@ -57,7 +57,12 @@ CASES = {
     "bins-value": (deck(pair="cubic bins half"), "Unknown bins 'half' in pair_style sphgrid: use paper or lammps"),
     "eps-negative": (deck(pair="cubic eps -0.1"), "pair_style sphgrid eps -0.1 is out of range: use 0 <= eps <= 1"),
     "eps-large": (deck(pair="cubic eps 2"), "is out of range: use 0 <= eps <= 1"),
-    "pair-keyword": (deck(pair="cubic shift yes"), "Unknown pair_style sphgrid keyword 'shift': use density, viscosity, eta, artificial, wall, accel, bins or eps"),
+    "prune-zero": (deck(pair="cubic prune 0"), "pair_style sphgrid prune 0: the margin must be a distance > 0 (or auto, or no)"),
+    "prune-text": (deck(pair="cubic prune often"), "Expected floating point parameter instead of 'often'"),
+    "prune-missing": (deck(pair="cubic prune"), MISSING),
+    # the deck's skin is 1e-4
+    "prune-above-skin": (deck(pair="cubic prune 2e-4"), "pair_style sphgrid prune 0.0002 is larger than the neighbor skin 0.0001"),
+    "pair-keyword": (deck(pair="cubic shift yes"), "Unknown pair_style sphgrid keyword 'shift': use density, viscosity, eta, artificial, wall, accel, bins, eps or prune"),
     # pair_coeff
     "coeff-unlike-types": (deck(coeff="1 2 tait 1000.0 10.0 7.0", ntypes=2), "pair sphgrid sets a material per particle type; give the same type or range twice"),
     "coeff-eos": (deck(coeff="* * ideal 1000.0 10.0"), "Unknown equation of state 'ideal' in pair_coeff for pair sphgrid: use tait or linear"),

@@ -230,3 +230,167 @@ def test_a_new_pair_style_gets_the_columns_its_terms_read(tmp_path):
     run_lmp(base.replace("artificial 0.1 0.1", ""), tmp_path / "without", np_=NP).ok()
     plain = read_dump(tmp_path / "without" / "f.dump")
     assert np.abs(plain["fx"] - ref["fx"]).max() > 1.0e-6 * np.abs(ref["fx"]).max()
+
+
+# --- pruning: between list builds the loops walk the pairs near the support ----
+
+def read_dump_steps(path):
+    """Every snapshot of a `dump custom` text file: {step: {column: array sorted by id}}."""
+    lines = path.read_text().splitlines()
+    out = {}
+    k = 0
+    while k < len(lines):
+        if lines[k].startswith("ITEM: TIMESTEP"):
+            step = int(lines[k + 1])
+            n = int(lines[k + 3])
+            head = next(q for q in range(k, len(lines)) if lines[q].startswith("ITEM: ATOMS"))
+            cols = lines[head].split()[2:]
+            data = np.array([[float(v) for v in l.split()] for l in lines[head + 1:head + 1 + n]])
+            data = data[np.argsort(data[:, cols.index("id")])]
+            out[step] = {c: data[:, q] for q, c in enumerate(cols)}
+            k = head + 1 + n
+        else:
+            k += 1
+    return out
+
+
+PRUNE_LOG = re.compile(r"pair sphgrid: ([0-9.]+) prunes and ([0-9.]+) list builds per rank in (\d+) steps")
+
+HEAD_ON = """
+units si
+dimension 2
+atom_style atomic
+atom_modify map array
+boundary p p p
+region box block -0.02 0.02 -0.02 0.02 -0.5e-3 0.5e-3 units box
+create_box 1 box
+create_atoms 1 single {x0} 0.0 0.0 units box
+create_atoms 1 single {x1} 0.0 0.0 units box
+mass 1 1.0e-3
+plugin load PLUGIN
+pair_style sphgrid wendland/c2 prune {prune}
+pair_coeff * * tait 1000.0 10.0 7.0 mu 1.0e-3
+neighbor 1.0e-3 bin
+neigh_modify every 1 delay 0 check yes
+fix sph all sphgrid h 1.0e-3
+fix 2d all enforce2d
+velocity all set 0.0 0.0 0.0 units box
+group left id 1
+velocity left set 1.0 0.0 0.0 units box
+group right id 2
+velocity right set -1.0 0.0 0.0 units box
+timestep 2.0e-5
+dump d all custom 1 f.dump id x fx d_drho
+dump_modify d format float %.17g
+run 40
+"""
+
+
+def test_pruned_windows_keep_a_pair_that_enters_the_support(tmp_path):
+    # Two particles approach head-on at 1 m/s each (2e-5 m per step; the gap
+    # closes by 4e-5 per step). They start 2.91e-3 apart: in LAMMPS's list
+    # (support 2e-3 + skin 1e-3) but beyond the support + any margin, so the
+    # pruned windows leave them out at set-up. The pair must come back at the
+    # first step its gap is below the support: its force and density rate
+    # equal those of prune no, step by step. With margin 1e-4 a drift check
+    # that counted one displacement, not two, would prune every 5 steps, the
+    # last time at a gap of 2.11e-3, and miss the pair at steps 23 and 24
+    # (gaps 1.99e-3 and 1.95e-3, forces 1e-7 and 1e-5 of the peak); round-off
+    # between the two code paths of one pair is a few eps.
+    runs = {}
+    for prune in ["no", "auto", "1.0e-4"]:
+        d = HEAD_ON.format(x0=-1.455e-3, x1=1.455e-3, prune=prune).replace("PLUGIN", PLUGIN)
+        r = run_lmp(d, tmp_path / prune.replace(".", "_")).ok()
+        if prune != "no":
+            m = PRUNE_LOG.search(r.out)
+            assert m, r.out[-2000:]
+            assert float(m.group(1)) > 2, "the pair was never pruned again"
+        runs[prune] = read_dump_steps(tmp_path / prune.replace(".", "_") / "f.dump")
+    ref = runs["no"]
+    assert set(ref) == set(range(41))
+    fx = np.array([abs(ref[s]["fx"][0]) for s in range(41)])
+    assert fx[0] == 0.0 and fx[-1] > 0.0, "the pair must enter the support during the run"
+    for prune in ["auto", "1.0e-4"]:
+        for s in range(41):
+            for c in ["fx", "d_drho"]:
+                scale = max(np.abs(ref[t][c]).max() for t in range(41))
+                np.testing.assert_allclose(runs[prune][s][c], ref[s][c], rtol=0, atol=16 * EPS * scale,
+                                           err_msg=f"prune {prune}, step {s}, {c}")
+
+
+GAS = """
+units si
+dimension {dim}
+atom_style atomic
+atom_modify map array sort 50 0.0
+boundary p p p
+region box block 0 {side} 0 {side} {z} units box
+create_box 1 box
+create_atoms 1 random {n} 4321 box overlap 0.4e-3
+mass 1 {mass}
+plugin load PLUGIN
+pair_style sphgrid wendland/c2 prune {prune}
+pair_coeff * * tait 1000.0 100.0 7.0 mu 1.0e-3
+neighbor 0.6e-3 bin
+neigh_modify every 1 delay 0 check yes
+fix sph all sphgrid h 0.6e-3
+{fix2d}
+velocity all create {temp} 99 dist gaussian loop geom
+timestep 1.0e-6
+dump d all custom 10 f.dump id x y z fx fy fz d_drho
+dump_modify d format float %.17g
+run 100
+"""
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("dim", [2, 3])
+def test_pruned_windows_give_the_trajectory_of_the_whole_list(dim, tmp_path):
+    # A gas of random particles moving at ~10 m/s (10 um per step; 1/60 of
+    # the support; Mach 0.1), with LAMMPS rebuilding its list every ~20 steps and a
+    # sort every 50: the pruned windows are rebuilt from the list, pruned
+    # again as the particles drift, on SPHGRID_NP ranks with their ghosts.
+    # Over 100 steps the trajectory must be that of prune no: the two differ
+    # only by the order of each sum, a few eps of the largest term per step,
+    # which 100 steps of a gas amplify by far less than the 1e-9 checked
+    # here; a pair lost for a step changes the forces by up to 1e-4 of the
+    # largest ones (the kernel just inside the support).
+    side = 12.0e-3 if dim == 2 else 5.0e-3
+    n = 900 if dim == 2 else 700
+    mass = 1000.0 * side**dim / n    # rho0 times each particle's share of the box
+    runs = {}
+    for prune in ["no", "auto", "0.1e-3"]:
+        d = GAS.format(dim=dim, side=side, z="-0.5e-3 0.5e-3" if dim == 2 else f"0 {side}", n=n,
+                       mass=mass, prune=prune, temp=100.0 * mass / 1.380649e-23,
+                       fix2d="fix 2d all enforce2d" if dim == 2 else "").replace("PLUGIN", PLUGIN)
+        r = run_lmp(d, tmp_path / prune.replace(".", "_"), np_=NP).ok()
+        if prune != "no":
+            m = PRUNE_LOG.search(r.out)
+            assert m, r.out[-2000:]
+            assert float(m.group(1)) > float(m.group(2)) > 1, "pruned no more often than the list was built"
+        runs[prune] = read_dump_steps(tmp_path / prune.replace(".", "_") / "f.dump")
+    ref = runs["no"]
+    cols = ["x", "y", "fx", "fy", "d_drho"] + (["z", "fz"] if dim == 3 else [])
+    for prune in ["auto", "0.1e-3"]:
+        assert set(runs[prune]) == set(ref)
+        for s in ref:
+            for c in cols:
+                scale = np.abs(ref[s][c]).max()
+                np.testing.assert_allclose(runs[prune][s][c], ref[s][c], rtol=0, atol=1.0e-9 * scale,
+                                           err_msg=f"prune {prune}, step {s}, {c}")
+
+
+def test_a_list_rebuilt_every_step_is_not_pruned(tmp_path):
+    # With neigh_modify every 1 check no (the paper's setting: a search every
+    # step) each list serves one step, fewer than a prune costs: the style
+    # prunes only at set-up and walks the lists as LAMMPS builds them.
+    d = GAS.format(dim=2, side=12.0e-3, z="-0.5e-3 0.5e-3", n=900, mass=1000.0 * 12.0e-3**2 / 900,
+                   prune="auto", temp=100.0 * 1000.0 * 12.0e-3**2 / 900 / 1.380649e-23,
+                   fix2d="fix 2d all enforce2d").replace("PLUGIN", PLUGIN)
+    d = d.replace("neigh_modify every 1 delay 0 check yes", "neigh_modify every 1 delay 0 check no")
+    d = d.replace("run 100", "run 20")
+    r = run_lmp(d, tmp_path).ok()
+    m = PRUNE_LOG.search(r.out)
+    assert m, r.out[-2000:]
+    assert float(m.group(2)) == 21.0    # set-up and every step
+    assert float(m.group(1)) == 1.0     # set-up only
