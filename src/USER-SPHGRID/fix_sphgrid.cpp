@@ -392,7 +392,28 @@ void FixSPHGrid::check_state()
   int local[NCHECK] = {0, 0, 0, 0};
   tagint who[NCHECK] = {0, 0, 0, 0};
   const int wallbit = pair->wall_groupbit();
+
+  // the common case first: a branch-free pass that says only whether some
+  // check fails here (the loop below finds which, and for which atom)
+  const int ntypes = atom->ntypes;
+  std::vector<double> hmax_t(ntypes + 1), rho0_t(ntypes + 1, 1.0);
+  for (int t = 1; t <= ntypes; t++) {
+    hmax_t[t] = pair->hmax_type(t);
+    rho0_t[t] = pair->material(t).rho0;
+  }
+  const bool everyone = igroup == 0;
+  int bad = 0;
   for (int i = 0; i < nlocal; i++) {
+    const double hi = hh[i];
+    const int t = type[i];
+    const bool in = everyone || (mask[i] & groupbit);
+    const double s = x[i][0] + x[i][1] + x[i][2] + v[i][0] + v[i][1] + v[i][2] + r[i];
+    // (s - s is 0 for a finite s and NaN for inf or NaN)
+    bad |= (hi > hmax_t[t]) | !(hi > 0.0) | (uniform & (hi != hmax)) |
+        (in & !(s - s == 0.0)) | (in & (fabs(r[i] / rho0_t[t] - 1.0) > density_limit)) |
+        (in & (wallbit != 0) & !(mask[i] & wallbit) & (pair->wall_colour(i) > PairSPHGrid::WALL_INSIDE));
+  }
+  for (int i = 0; bad && i < nlocal; i++) {
     if (hh[i] > pair->hmax_type(type[i]) || !(hh[i] > 0.0) || (uniform && hh[i] != hmax)) {
       local[HGROWN] = 1;
       who[HGROWN] = atom->tag[i];

@@ -747,16 +747,9 @@ void PairSPHGrid::prepare_particles(int n, bool track)
   if (track) last_drift = d3 ? fill_columns<3, true>(n) : fill_columns<2, true>(n);
   else d3 ? fill_columns<3, false>(n) : fill_columns<2, false>(n);
 
-  const int *type = atom->type;
-  const double *rmass = atom->rmass;
-  const double *mass = atom->mass;
   double **v = atom->v;
   const int *mask = atom->mask;
   double *const *c = col;
-  for (int i = 0; i < n; i++) {
-    c[CM][i] = rmass ? rmass[i] : mass[type[i]];
-    c[CMU][i] = mat[type[i]].mu;
-  }
   // with walls the viscous term reads the viscous velocity, v but for the
   // wall particles of no-slip walls (wall_state())
   if (wall_mode != NO_WALL)
@@ -770,17 +763,21 @@ void PairSPHGrid::prepare_particles(int n, bool track)
       for (int i = n; i < n + LANES; i++) c[k][i] = 0.0;
 }
 
-// position, velocity, midpoint and h columns; with DRIFT, the drift since
-// the last prune (prune_if_needed()) as they are written
+// position, velocity, midpoint, mass, viscosity and h columns; with DRIFT,
+// the drift since the last prune (prune_if_needed()) as they are written
 template <int DIM, bool DRIFT> double PairSPHGrid::fill_columns(int n)
 {
   double **x = atom->x, **v = atom->v;
   const double *h = fix->h();
+  const int *type = atom->type;
+  const double *rmass = atom->rmass, *mass = atom->mass;
   // the continuity rate's midpoint x^{n+1/2} = x^{n+1} - dt/2 v^{n+1/2}
   // (at set-up no step is taken: the current positions)
   const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
   double *const *c = col;
-  const double *const X0 = xprune, *const H0 = xprune + 3 * xprune_len;
+  // (with one h for all, the loops use h_max, not a particle's h)
+  const bool varh = h_min != h_max;
+  const double *const X0 = xprune, *const H0 = xprune + DIM * xprune_len;
   double d2 = 0.0, dh = 0.0;
   for (int i = 0; i < n; i++) {
     double a = 0.0, b = 0.0;
@@ -796,8 +793,10 @@ template <int DIM, bool DRIFT> double PairSPHGrid::fill_columns(int n)
       }
     }
     c[CH][i] = h[i];
+    c[CM][i] = rmass ? rmass[i] : mass[type[i]];
+    c[CMU][i] = mat[type[i]].mu;
     if (DRIFT) {
-      const double e = fabs(h[i] - H0[i]);
+      const double e = varh ? fabs(h[i] - H0[i]) : 0.0;
       d2 = d2 > a ? d2 : a;
       d2 = d2 > b ? d2 : b;
       dh = dh > e ? dh : e;
@@ -813,13 +812,19 @@ void PairSPHGrid::prepare_state(int n)
   const double *rho = fix->rho();
   double *p = fix->pressure();
   double *const prho2 = col[CPRHO2], *const rhoinv = col[CRHOINV];
+  const double *const m = col[CM], *const mu = col[CMU];
+  double *const mprho2 = col[CMPRHO2], *const mrhoinv = col[CMRHOINV], *const mmurho = col[CMMURHO];
+  // (one pass: the mass-weighted columns of mass_weighted_columns() as well)
   for (int i = 0; i < n; i++) {
-    const double r = rho[i];
-    p[i] = mat[type[i]].pressure(r);
-    rhoinv[i] = 1.0 / r;
-    prho2[i] = p[i] * rhoinv[i] * rhoinv[i];
+    const double r = rho[i], pi = mat[type[i]].pressure(r);
+    const double ri = 1.0 / r, pr2 = pi * ri * ri;
+    p[i] = pi;
+    rhoinv[i] = ri;
+    prho2[i] = pr2;
+    mprho2[i] = m[i] * pr2;
+    mrhoinv[i] = m[i] * ri;
+    mmurho[i] = m[i] * ri * mu[i];
   }
-  mass_weighted_columns(0, n);
   if (av_alpha > 0.0 || av_beta > 0.0)
     for (int i = 0; i < n; i++) col[CC][i] = mat[type[i]].sound_speed(rho[i]);
 }
@@ -1010,18 +1015,16 @@ void PairSPHGrid::prune_if_needed(bool fresh, bool tracked)
     win = &prunedwin;
   }
   // the positions the drift is measured from (also with the list itself, for the drift rate)
+  // (x, y, z in 3d, h with more than one h: the columns the drift reads)
+  const int dim = domain->dimension;
   if (nall > xprune_len) {
     xprune_len = atom->nmax > nall ? atom->nmax : nall;
     memory->destroy(xprune);
-    memory->create(xprune, 4 * xprune_len, "pair:xprune");
+    memory->create(xprune, (dim + 1) * xprune_len, "pair:xprune");
   }
-  const double *const H = col[CH];
-  for (int i = 0; i < nall; i++) {
-    xprune[i] = X[i];
-    xprune[xprune_len + i] = Y[i];
-    xprune[2 * xprune_len + i] = Z[i];
-    xprune[3 * xprune_len + i] = H[i];
-  }
+  const double *const from[4] = {X, Y, dim == 3 ? Z : col[CH], col[CH]};
+  for (int k = 0; k < dim + (h_min != h_max); k++)
+    for (int i = 0; i < nall; i++) xprune[k * xprune_len + i] = from[k][i];
   nprune++;
 }
 
@@ -1745,7 +1748,7 @@ double PairSPHGrid::memory_usage()
   for (const Windows *w : {&listwin, &prunedwin})
     bytes += 2.0 * w->start_max * sizeof(int) + (double) w->win_max * (sizeof(int) + 1) +
         (double) w->rest_max * sizeof(int);
-  bytes += 4.0 * xprune_len * sizeof(double);
+  bytes += (domain->dimension + 1.0) * xprune_len * sizeof(double);
   if (wallsum) bytes += 11.0 * nmax * sizeof(double);
   return bytes;
 }
