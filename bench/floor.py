@@ -48,6 +48,18 @@ def main():
           f"Pair sphgrid runs at {100 * thr['pairs_per_s'] / bound:.0f} % of the lower floor. It passes over "
           "each pair twice (the continuity rate, then the forces), and the floors are for one pass: "
           f"per pass that is {200 * thr['pairs_per_s'] / bound:.0f} %."]
+    if thr.get("pairs_per_s_force_loop") and thr.get("useful_lanes"):
+        # the windows load j's data as vectors from columns, as the compute floor does, and
+        # compute every lane: compare lanes per second with the floor's candidates per second
+        lanes_per_s = thr["pairs_per_s_force_loop"] / thr["useful_lanes"]
+        floor_cand = fl["compute_floor_pairs_per_s"] * fl["candidates"] / fl["pairs_inside"]
+        md += ["", f"Per lane: the force loop (throughput.md, perf record) processed "
+                   f"{thr['pairs_per_s_force_loop']:.3g} pairs inside the support per second with "
+                   f"{100 * thr['useful_lanes']:.0f} % of its lanes holding one, so {lanes_per_s:.3g} lanes per "
+                   f"second, against the compute floor's {floor_cand:.3g} candidates per second (contiguous "
+                   f"data as in a window, without the j sums the force loop also updates): "
+                   f"{100 * lanes_per_s / floor_cand:.0f} %. What is left is mostly in the lanes without a pair "
+                   "inside the support."]
     common.save("floor", {"benchmark": "floor", "floor": fl, "measured_pairs_per_s": thr["pairs_per_s"],
                           "bound_pairs_per_s": bound}, "\n".join(md) + "\n")
     print("\n".join(md))

@@ -48,12 +48,12 @@ def main():
                      f"{min(same):.0f}x to {max(same):.0f}x to the same simulated time | - | speed_vs_rheo |")
     t, f = load("throughput"), load("floor")
     if t:
-        bound = f" (this loop's machine limit {f['bound_pairs_per_s']:.2g}, bench/floor.py)" if f else ""
+        bound = f" (this loop's machine limit {f['bound_pairs_per_s']:.3g}, bench/floor.py)" if f else ""
         fl = t["row"].get("pairs_per_s_force_loop")
         # the target names the force loop; the Pair time holds both passes (rate and forces)
         best = fl if fl else t["row"]["pairs_per_s"]
-        what = (f"force loop {fl:.2g}, Pair time (both passes) {t['row']['pairs_per_s']:.2g}" if fl
-                else f"{t['row']['pairs_per_s']:.2g}")
+        what = (f"force loop {fl:.3g}, Pair time (both passes) {t['row']['pairs_per_s']:.3g}" if fl
+                else f"{t['row']['pairs_per_s']:.3g}")
         row("pair throughput >= 2e8 pairs/s per core in 3D", f"{what}{bound}", best >= 2e8, "throughput")
     m = load("mpi")
     if m:

@@ -89,7 +89,8 @@ def main():
         # every lane of a window and of a gathered block is computed
         lanes = (r0["windows"] + r0["blocks"]) * r0["lanes"] * r0["atoms"]
         row.update(windows_per_particle=r0["windows"], blocks_per_particle=r0["blocks"], lanes=r0["lanes"],
-                   candidates_in_windows=r0["in_windows"], lanes_computed=lanes, useful_lanes=pairs / lanes)
+                   candidates_in_windows=r0["in_windows"], lanes_computed=lanes, useful_lanes=pairs / lanes,
+                   list_lanes_computed=lanes, list_useful_lanes=pairs / lanes)
     if "pruned_lanes" in r0:
         # between LAMMPS's list builds the loops walk the pruned windows (pair_style sphgrid prune auto)
         lanes = r0["pruned_lanes"] * r0["atoms"]
@@ -125,9 +126,9 @@ def main():
         md += ["", f"The style's set-up line: {row['windows_per_particle']:.2f} windows of {row['lanes']} "
                    f"consecutive particles and {row['blocks_per_particle']:.2f} gathered blocks per particle "
                    f"({100 * row['candidates_in_windows']:.0f} % of the candidates in windows): "
-                   f"{row['lanes_computed'] / row['atoms']:.0f} lanes computed per particle per pass for "
-                   f"{pairs / row['atoms']:.1f} pairs inside the support, {100 * row['useful_lanes']:.0f} % of the "
-                   "lanes useful."]
+                   f"{row['list_lanes_computed'] / row['atoms']:.0f} lanes per particle per pass for "
+                   f"{pairs / row['atoms']:.1f} pairs inside the support, {100 * row['list_useful_lanes']:.0f} % of "
+                   "the lanes useful, on the whole list (the gathered blocks counted as 8 lanes)."]
     if "pruned_windows_per_particle" in row:
         md += ["", f"Pruned at set-up to the support + {row['prune_margin']:.3g} m: "
                    f"{row['pruned_windows_per_particle']:.2f} windows and {row['pruned_blocks_per_particle']:.2f} "

@@ -974,7 +974,7 @@ void PairSPHGrid::prune_if_needed(bool fresh, bool tracked)
     if (last_drift < prune_margin) return;
   }
   // a list that LAMMPS rebuilds (about) every step, as with neigh_modify
-  // every 1 check no, is walked as it is: a prune costs about half a force
+  // every 1 check no, is walked as it is: a prune costs about 2/3 of a force
   // pass, and its list would serve fewer steps than repay that
   if (fresh && !update->setupflag && list_life >= 0 && list_life < PRUNE_MIN_LIFE) {
     win = &listwin;
