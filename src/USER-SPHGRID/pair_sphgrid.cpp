@@ -98,9 +98,11 @@ static constexpr int SCALAR_REST_MAX = SPHGRID_SCALAR_REST_MAX;
 #ifndef SPHGRID_PRUNE_INTERVAL    // -DSPHGRID_PRUNE_INTERVAL=N overrides (for measurements)
 #define SPHGRID_PRUNE_INTERVAL 10
 #endif
-#ifndef SPHGRID_PRUNED_WINDOW_MIN
+#ifndef SPHGRID_PRUNED_WINDOW_MIN    // -DSPHGRID_PRUNED_WINDOW_MIN=N overrides (for measurements)
 #define SPHGRID_PRUNED_WINDOW_MIN 1
 #endif
+// a pruned window keeps its place with at least this many pairs; the pairs
+// of sparser ones move to the rest (1: only empty windows are dropped)
 static constexpr int PRUNED_WINDOW_MIN = SPHGRID_PRUNED_WINDOW_MIN;
 // prune auto: the margin that the particles' drift fills in this many steps
 static constexpr double PRUNE_INTERVAL = SPHGRID_PRUNE_INTERVAL;
