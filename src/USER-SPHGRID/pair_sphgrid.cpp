@@ -810,17 +810,25 @@ template <int DIM, bool DRIFT> double PairSPHGrid::fill_columns(int n)
 // the pressure and what the force loop reads of the density, from rho^{n+1}
 void PairSPHGrid::prepare_state(int n)
 {
+  density_columns(0, n, true);
+}
+
+// From the densities (and with eos, the pressures from them; else the
+// pressures given): 1/rho, p/rho^2, the j side of the force loop, m p/rho^2,
+// m/rho and m mu/rho, and with artificial viscosity the sound speed, of
+// particles from .. to - 1, in one pass.
+void PairSPHGrid::density_columns(int from, int to, bool eos)
+{
   const int *type = atom->type;
   const double *rho = fix->rho();
   double *p = fix->pressure();
   double *const prho2 = col[CPRHO2], *const rhoinv = col[CRHOINV];
   const double *const m = col[CM], *const mu = col[CMU];
   double *const mprho2 = col[CMPRHO2], *const mrhoinv = col[CMRHOINV], *const mmurho = col[CMMURHO];
-  // (one pass: the mass-weighted columns of mass_weighted_columns() as well)
-  for (int i = 0; i < n; i++) {
-    const double r = rho[i], pi = mat[type[i]].pressure(r);
-    const double ri = 1.0 / r, pr2 = pi * ri * ri;
-    p[i] = pi;
+  for (int i = from; i < to; i++) {
+    const double r = rho[i];
+    if (eos) p[i] = mat[type[i]].pressure(r);
+    const double ri = 1.0 / r, pr2 = p[i] * ri * ri;
     rhoinv[i] = ri;
     prho2[i] = pr2;
     mprho2[i] = m[i] * pr2;
@@ -828,20 +836,7 @@ void PairSPHGrid::prepare_state(int n)
     mmurho[i] = m[i] * ri * mu[i];
   }
   if (av_alpha > 0.0 || av_beta > 0.0)
-    for (int i = 0; i < n; i++) col[CC][i] = mat[type[i]].sound_speed(rho[i]);
-}
-
-// the j side of the force loop: m p / rho^2, m / rho and m mu / rho
-void PairSPHGrid::mass_weighted_columns(int from, int to)
-{
-  const double *const m = col[CM], *const mu = col[CMU];
-  const double *const prho2 = col[CPRHO2], *const rhoinv = col[CRHOINV];
-  double *const mprho2 = col[CMPRHO2], *const mrhoinv = col[CMRHOINV], *const mmurho = col[CMMURHO];
-  for (int i = from; i < to; i++) {
-    mprho2[i] = m[i] * prho2[i];
-    mrhoinv[i] = m[i] * rhoinv[i];
-    mmurho[i] = mrhoinv[i] * mu[i];
-  }
+    for (int i = from; i < to; i++) col[CC][i] = mat[type[i]].sound_speed(rho[i]);
 }
 
 SPHGRID_INLINE inline PairSPHGrid::Particle PairSPHGrid::particle(int i) const
@@ -1394,10 +1389,7 @@ void PairSPHGrid::wall_state()
 
   for (int i = 0; i < nall; i++) {
     if (!(mask[i] & wallbit)) continue;
-    col[CRHOINV][i] = 1.0 / rho[i];
-    col[CPRHO2][i] = p[i] * col[CRHOINV][i] * col[CRHOINV][i];
-    mass_weighted_columns(i, i + 1);
-    if (av_alpha > 0.0 || av_beta > 0.0) col[CC][i] = mat[type[i]].sound_speed(rho[i]);
+    density_columns(i, i + 1, false);
     if (wall_mode == ADAMI_NOSLIP)
       for (int k = 0; k < 3; k++) col[CVVX + k][i] = vwall[i][k];
   }

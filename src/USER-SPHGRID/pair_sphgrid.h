@@ -193,7 +193,7 @@ class PairSPHGrid : public Pair {
   void prepare_particles(int n, bool track);
   template <int DIM, bool DRIFT> double fill_columns(int n);
   void prepare_state(int n);
-  void mass_weighted_columns(int from, int to);
+  void density_columns(int from, int to, bool eos);
   void density_summation();
   void density_rate();
   void wall_state();
