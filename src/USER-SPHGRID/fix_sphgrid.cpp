@@ -393,46 +393,36 @@ void FixSPHGrid::check_state()
   tagint who[NCHECK] = {0, 0, 0, 0};
   const int wallbit = pair->wall_groupbit();
 
-  // the common case first: a branch-free pass that says only whether some
-  // check fails here (the loop below finds which, and for which atom)
+  // the checks of atom i, a bit per check, branch-free
   const int ntypes = atom->ntypes;
   std::vector<double> hmax_t(ntypes + 1), rho0_t(ntypes + 1, 1.0);
   for (int t = 1; t <= ntypes; t++) {
     hmax_t[t] = pair->hmax_type(t);
     rho0_t[t] = pair->material(t).rho0;
   }
-  const bool everyone = igroup == 0;
-  int bad = 0;
-  for (int i = 0; i < nlocal; i++) {
+  const auto failed = [&](int i) {
     const double hi = hh[i];
     const int t = type[i];
-    const bool in = everyone || (mask[i] & groupbit);
+    const int in = (mask[i] & groupbit) != 0;
     const double s = x[i][0] + x[i][1] + x[i][2] + v[i][0] + v[i][1] + v[i][2] + r[i];
-    // (s - s is 0 for a finite s and NaN for inf or NaN)
-    bad |= (hi > hmax_t[t]) | !(hi > 0.0) | (uniform & (hi != hmax)) |
-        (in & !(s - s == 0.0)) | (in & (fabs(r[i] / rho0_t[t] - 1.0) > density_limit)) |
-        (in & (wallbit != 0) & !(mask[i] & wallbit) & (pair->wall_colour(i) > PairSPHGrid::WALL_INSIDE));
-  }
+    const int nonfinite = !(s - s == 0.0);    // (s - s is 0 for a finite s, NaN for inf or NaN)
+    const int hgrown = (hi > hmax_t[t]) | !(hi > 0.0) | (uniform & (hi != hmax));
+    const int inwall = (wallbit != 0) & !(mask[i] & wallbit) & (pair->wall_colour(i) > PairSPHGrid::WALL_INSIDE);
+    const int density = !nonfinite & (fabs(r[i] / rho0_t[t] - 1.0) > density_limit);
+    return (hgrown << HGROWN) | ((in & inwall) << INWALL) | ((in & nonfinite) << NONFINITE) |
+        ((in & density) << DENSITY);
+  };
+  // the common case first: one pass that says only whether some check fails
+  // here; a second one finds which, and for which atom
+  int bad = 0;
+  for (int i = 0; i < nlocal; i++) bad |= failed(i);
   for (int i = 0; bad && i < nlocal; i++) {
-    if (hh[i] > pair->hmax_type(type[i]) || !(hh[i] > 0.0) || (uniform && hh[i] != hmax)) {
-      local[HGROWN] = 1;
-      who[HGROWN] = atom->tag[i];
-    }
-    if (!(mask[i] & groupbit)) continue;
-    if (wallbit && !(mask[i] & wallbit) && pair->wall_colour(i) > PairSPHGrid::WALL_INSIDE) {
-      local[INWALL] = 1;
-      who[INWALL] = atom->tag[i];
-    }
-    if (!std::isfinite(x[i][0] + x[i][1] + x[i][2] + v[i][0] + v[i][1] + v[i][2] + r[i])) {
-      local[NONFINITE] = 1;
-      who[NONFINITE] = atom->tag[i];
-    } else {
-      const double rho0 = pair->material(type[i]).rho0;
-      if (fabs(r[i] / rho0 - 1.0) > density_limit) {
-        local[DENSITY] = 1;
-        who[DENSITY] = atom->tag[i];
+    const int f = failed(i);
+    for (int c = 0; c < NCHECK; c++)
+      if (f & (1 << c)) {
+        local[c] = 1;
+        who[c] = atom->tag[i];
       }
-    }
   }
   int any[NCHECK];
   MPI_Allreduce(local, any, NCHECK, MPI_INT, MPI_MAX, world);
