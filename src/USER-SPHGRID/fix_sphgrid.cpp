@@ -38,6 +38,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 using namespace LAMMPS_NS;
@@ -71,6 +72,7 @@ FixSPHGrid::FixSPHGrid(LAMMPS *lmp, int narg, char **arg) :
   laststep = -1;
   first_step_checked = false;
   density_step = -1;
+  checked_step = -1;
   index_rho = index_drho = index_p = index_h = -1;
 
   auto positive = [&](int iarg, const char *kw) {
@@ -298,7 +300,7 @@ void FixSPHGrid::warn_if_above_limits(const char *when)
 
 void FixSPHGrid::initial_integrate(int)
 {
-  half_step(true);
+  half_step(true, false);
   density_step = update->ntimestep;
 }
 
@@ -325,45 +327,144 @@ void FixSPHGrid::advance_density()
 
 void FixSPHGrid::final_integrate()
 {
-  half_step(false);
+  // the state check of this step runs in the same pass as the last kick
+  // (end_of_step() comes after it; no style moves the atoms in between)
+  const bool check = check_due();
+  const int bad = half_step(false, check);
+  if (check) {
+    report_state(bad);
+    checked_step = update->ntimestep;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the checks of fix sphgrid on one atom, a bit per failed check, branch-free
+------------------------------------------------------------------------- */
+
+// (a plain struct of pointers and numbers, which the loops copy: the
+// members of a struct behind a pointer would be reloaded after each store
+// to a double, which keeps the loop scalar)
+struct FixSPHGrid::StateCheck {
+  enum { NONFINITE, DENSITY, HGROWN, INWALL, NCHECK };
+  const double *x, *v, *rho, *h;
+  const int *mask, *type;
+  int groupbit, wallbit;
+  // the wall colour of atom i is colour[colour_stride * i] (no walls: a 0)
+  const double *colour;
+  int colour_stride;
+  double hmax, density_limit;
+  int uniform;
+  const double *hmax_t, *rho0inv_t;    // per type, in tables
+  static constexpr double no_colour = 0.0;
+
+  StateCheck() = default;
+  StateCheck(FixSPHGrid *f, std::vector<double> &tables) :
+      x(f->atom->nlocal ? &f->atom->x[0][0] : nullptr), v(f->atom->nlocal ? &f->atom->v[0][0] : nullptr),
+      rho(f->rho()), h(f->h()), mask(f->atom->mask), type(f->atom->type), groupbit(f->groupbit),
+      wallbit(f->pair->wall_groupbit()), colour(f->pair->wall_colours(colour_stride)),
+      hmax(f->pair->hmax()), density_limit(f->density_limit), uniform(f->pair->uniform_h())
+  {
+    if (!colour) {
+      colour = &no_colour;
+      colour_stride = 0;
+    }
+    const int ntypes = f->atom->ntypes;
+    tables.assign(2 * (ntypes + 1), 1.0);
+    for (int t = 1; t <= ntypes; t++) {
+      tables[t] = f->pair->hmax_type(t);
+      tables[ntypes + 1 + t] = 1.0 / f->pair->material(t).rho0;
+    }
+    hmax_t = tables.data();
+    rho0inv_t = tables.data() + ntypes + 1;
+  }
+  // (branch-free and without calls, so that the loops around it vectorise)
+  int operator()(int i) const
+  {
+    const double hi = h[i];
+    const int t = type[i];
+    const int in = (mask[i] & groupbit) != 0;
+    const double *xi = x + 3 * i, *vi = v + 3 * i;
+    const double s = xi[0] + xi[1] + xi[2] + vi[0] + vi[1] + vi[2] + rho[i];
+    const int nonfinite = !(s - s == 0.0);    // (s - s is 0 for a finite s, NaN for inf or NaN)
+    const int hgrown = (hi > hmax_t[t]) | !(hi > 0.0) | (uniform & (hi != hmax));
+    const int inwall = (wallbit != 0) & ((mask[i] & wallbit) == 0) &
+        (colour[colour_stride * i] > PairSPHGrid::WALL_INSIDE);
+    const int density = !nonfinite & (fabs(rho[i] * rho0inv_t[t] - 1.0) > density_limit);
+    return (hgrown << HGROWN) | ((in & inwall) << INWALL) | ((in & nonfinite) << NONFINITE) |
+        ((in & density) << DENSITY);
+  }
+};
+
+bool FixSPHGrid::check_due() const
+{
+  return check_every && update->ntimestep % check_every == 0;
 }
 
 /* ----------------------------------------------------------------------
    half a kick of v, then with drift the drift of x by a whole step
-   (rho: advance_density)
+   (rho: advance_density); with check, the state checks of every atom in
+   the same pass, their bits or-ed (0: every check passed). In 2d only x and
+   y move and v_z is kept 0, so that fix enforce2d is not needed.
 ------------------------------------------------------------------------- */
 
-void FixSPHGrid::half_step(bool drift)
+int FixSPHGrid::half_step(bool drift, bool check)
 {
-  double **x = atom->x, **v = atom->v, **f = atom->f;
+  if (atom->nlocal == 0) return 0;
+  std::vector<double> tables;
+  std::unique_ptr<StateCheck> chk(check ? new StateCheck(this, tables) : nullptr);
+  const bool d2 = domain->dimension == 2;
+  if (atom->rmass) {
+    if (drift) return d2 ? half_step<2, true, false, true>(nullptr) : half_step<3, true, false, true>(nullptr);
+    if (check) return d2 ? half_step<2, false, true, true>(chk.get()) : half_step<3, false, true, true>(chk.get());
+    return d2 ? half_step<2, false, false, true>(nullptr) : half_step<3, false, false, true>(nullptr);
+  }
+  if (drift) return d2 ? half_step<2, true, false, false>(nullptr) : half_step<3, true, false, false>(nullptr);
+  if (check) return d2 ? half_step<2, false, true, false>(chk.get()) : half_step<3, false, true, false>(chk.get());
+  return d2 ? half_step<2, false, false, false>(nullptr) : half_step<3, false, false, false>(nullptr);
+}
+
+template <int DIM, bool DRIFT, bool CHECK, bool RMASS> int FixSPHGrid::half_step(const StateCheck *chk)
+{
+  double *const x = &atom->x[0][0], *const v = &atom->v[0][0];
+  const double *const f = &atom->f[0][0];
   const double *rmass = atom->rmass, *mass = atom->mass;
   const int *type = atom->type, *mask = atom->mask;
   const int nlocal = atom->nlocal;
-  const bool everyone = igroup == 0;    // group all (group 0): no mask test
+  const int everyone = igroup == 0;    // group all (group 0): every atom moves
+  const int gbit = groupbit;
   // per type dt/2 / m (no division per particle unless masses are per atom)
   std::vector<double> dtfm_type(atom->ntypes + 1, 0.0);
-  if (!rmass)
+  if (!RMASS)
     for (int t = 1; t <= atom->ntypes; t++) dtfm_type[t] = dtf / mass[t];
+  const double *const dtfm_t = dtfm_type.data();
+  const double dt = dtv, dtf_ = dtf;
 
+  const StateCheck failed = CHECK ? *chk : StateCheck{};
+  int bad = 0;
+#pragma omp simd reduction(| : bad)
   for (int i = 0; i < nlocal; i++) {
-    if (!everyone && !(mask[i] & groupbit)) continue;
-    const double dtfm = rmass ? dtf / rmass[i] : dtfm_type[type[i]];
-    v[i][0] += dtfm * f[i][0];
-    v[i][1] += dtfm * f[i][1];
-    v[i][2] += dtfm * f[i][2];
-    if (drift) {
-      x[i][0] += dtv * v[i][0];
-      x[i][1] += dtv * v[i][1];
-      x[i][2] += dtv * v[i][2];
+    // an atom outside the group gets no kick and no drift (branch-free)
+    const bool in = everyone | ((mask[i] & gbit) != 0);
+    const double dtfm_i = RMASS ? dtf_ / rmass[i] : dtfm_t[type[i]];
+    const double dtfm = in ? dtfm_i : 0.0;
+    const double dtx = in ? dt : 0.0;
+    for (int k = 0; k < DIM; k++) {
+      const double vk = v[3 * i + k] + dtfm * f[3 * i + k];
+      v[3 * i + k] = vk;
+      if (DRIFT) x[3 * i + k] += dtx * vk;
     }
+    if (DIM == 2) v[3 * i + 2] = in ? 0.0 : v[3 * i + 2];
+    if (CHECK) bad |= failed(i);
   }
+  return bad;
 }
 
 /* ---------------------------------------------------------------------- */
 
 void FixSPHGrid::end_of_step()
 {
-  if (check_every && update->ntimestep % check_every == 0) check_state();
+  // (a step whose final kick ran checked the state there)
+  if (check_due() && checked_step != update->ntimestep) check_state();
   if (adaptive) {
     last = limits();
     set_timestep(last.min());
@@ -381,83 +482,69 @@ void FixSPHGrid::end_of_step()
 
 void FixSPHGrid::check_state()
 {
-  double **x = atom->x, **v = atom->v;
-  const int *mask = atom->mask, *type = atom->type;
-  const double *r = rho(), *hh = h();
-  const int nlocal = atom->nlocal;
-  const double hmax = pair->hmax();
-  const bool uniform = pair->uniform_h();
-
-  enum { NONFINITE, DENSITY, HGROWN, INWALL, NCHECK };
-  int local[NCHECK] = {0, 0, 0, 0};
-  tagint who[NCHECK] = {0, 0, 0, 0};
-  const int wallbit = pair->wall_groupbit();
-
-  // the checks of atom i, a bit per check, branch-free
-  const int ntypes = atom->ntypes;
-  std::vector<double> hmax_t(ntypes + 1), rho0_t(ntypes + 1, 1.0);
-  for (int t = 1; t <= ntypes; t++) {
-    hmax_t[t] = pair->hmax_type(t);
-    rho0_t[t] = pair->material(t).rho0;
-  }
-  const auto failed = [&](int i) {
-    const double hi = hh[i];
-    const int t = type[i];
-    const int in = (mask[i] & groupbit) != 0;
-    const double s = x[i][0] + x[i][1] + x[i][2] + v[i][0] + v[i][1] + v[i][2] + r[i];
-    const int nonfinite = !(s - s == 0.0);    // (s - s is 0 for a finite s, NaN for inf or NaN)
-    const int hgrown = (hi > hmax_t[t]) | !(hi > 0.0) | (uniform & (hi != hmax));
-    const int inwall = (wallbit != 0) & !(mask[i] & wallbit) & (pair->wall_colour(i) > PairSPHGrid::WALL_INSIDE);
-    const int density = !nonfinite & (fabs(r[i] / rho0_t[t] - 1.0) > density_limit);
-    return (hgrown << HGROWN) | ((in & inwall) << INWALL) | ((in & nonfinite) << NONFINITE) |
-        ((in & density) << DENSITY);
-  };
-  // the common case first: one pass that says only whether some check fails
-  // here; a second one finds which, and for which atom
   int bad = 0;
-  for (int i = 0; i < nlocal; i++) bad |= failed(i);
-  for (int i = 0; bad && i < nlocal; i++) {
-    const int f = failed(i);
-    for (int c = 0; c < NCHECK; c++)
-      if (f & (1 << c)) {
-        local[c] = 1;
-        who[c] = atom->tag[i];
-      }
+  if (atom->nlocal) {
+    std::vector<double> tables;
+    const StateCheck failed(this, tables);
+    for (int i = 0; i < atom->nlocal; i++) bad |= failed(i);
   }
-  int any[NCHECK];
-  MPI_Allreduce(local, any, NCHECK, MPI_INT, MPI_MAX, world);
-  if (!(any[NONFINITE] || any[DENSITY] || any[HGROWN] || any[INWALL])) return;
+  report_state(bad);
+}
 
-  tagint first[NCHECK];
-  MPI_Allreduce(who, first, NCHECK, MPI_LMP_TAGINT, MPI_MAX, world);
+// bad: the or of the check bits of this rank's atoms (half_step(), check_state())
+void FixSPHGrid::report_state(int bad)
+{
+  using SC = StateCheck;
+  int local[SC::NCHECK] = {0, 0, 0, 0};
+  tagint who[SC::NCHECK] = {0, 0, 0, 0};
+  // the common case is bad == 0; else a second pass finds which, and for which atom
+  if (bad) {
+    std::vector<double> tables;
+    const StateCheck failed(this, tables);
+    for (int i = 0; i < atom->nlocal; i++) {
+      const int f = failed(i);
+      for (int c = 0; c < SC::NCHECK; c++)
+        if (f & (1 << c)) {
+          local[c] = 1;
+          who[c] = atom->tag[i];
+        }
+    }
+  }
+  int any[SC::NCHECK];
+  MPI_Allreduce(local, any, SC::NCHECK, MPI_INT, MPI_MAX, world);
+  if (!(any[SC::NONFINITE] || any[SC::DENSITY] || any[SC::HGROWN] || any[SC::INWALL])) return;
+
+  tagint first[SC::NCHECK];
+  MPI_Allreduce(who, first, SC::NCHECK, MPI_LMP_TAGINT, MPI_MAX, world);
+  const double hmax = pair->hmax();
   const auto &lim = limits();
-  if (any[HGROWN])
+  if (any[SC::HGROWN])
     error->all(FLERR,
                "fix sphgrid: at step {} the smoothing length of atom {} changed during the run (it "
                "is above the largest h of its type that the neighbor lists were sized for (h_max {} overall), not > 0, "
                "or no longer the h all particles shared): pairs would be missed or wrong; change d_h "
                "between runs, not during one",
-               update->ntimestep, first[HGROWN], hmax);
-  if (any[INWALL])
+               update->ntimestep, first[SC::HGROWN], hmax);
+  if (any[SC::INWALL])
     error->all(FLERR,
                "fix sphgrid: at step {} atom {} is inside the wall (its kernel is more than {:.0f} % "
                "wall particles): it went through the wall. Time step {:.6g}; limits cfl {:.6g}, "
                "viscous {:.6g}, force {:.6g} (Morris et al. 1997): lower the timestep or use adaptive "
                "yes, raise c0, or make the wall thicker than the support",
-               update->ntimestep, first[INWALL], 100.0 * PairSPHGrid::WALL_INSIDE, update->dt, lim.cfl,
+               update->ntimestep, first[SC::INWALL], 100.0 * PairSPHGrid::WALL_INSIDE, update->dt, lim.cfl,
                lim.viscous, lim.force);
-  if (any[NONFINITE])
+  if (any[SC::NONFINITE])
     error->all(FLERR,
                "fix sphgrid: at step {} atom {} has a position, velocity or density that is not a "
                "finite number: the run is unstable. Time step {:.6g}; limits cfl {:.6g}, viscous "
                "{:.6g}, force {:.6g} (Morris et al. 1997): lower the timestep or use adaptive yes",
-               update->ntimestep, first[NONFINITE], update->dt, lim.cfl, lim.viscous, lim.force);
+               update->ntimestep, first[SC::NONFINITE], update->dt, lim.cfl, lim.viscous, lim.force);
   error->all(FLERR,
              "fix sphgrid: at step {} the density of atom {} is more than {} away from rho0 "
              "(relative): the flow is no longer weakly compressible or the run is unstable. Raise "
              "c0 (Mach number), lower the timestep (now {:.6g}; limits cfl {:.6g}, viscous {:.6g}, "
              "force {:.6g}) or change densitylimit",
-             update->ntimestep, first[DENSITY], density_limit, update->dt, lim.cfl, lim.viscous,
+             update->ntimestep, first[SC::DENSITY], density_limit, update->dt, lim.cfl, lim.viscous,
              lim.force);
 }
 

@@ -68,12 +68,17 @@ class FixSPHGrid : public Fix {
   bigint laststep;
   bool first_step_checked;
   bigint density_step;    // the step whose density advance is due, or -1
+  bigint checked_step;    // the last step whose state final_integrate() checked
+  struct StateCheck;
 
   void warn_if_above_limits(const char *);
 
   void find_state();
-  void half_step(bool drift);
+  int half_step(bool drift, bool check);
+  template <int DIM, bool DRIFT, bool CHECK, bool RMASS> int half_step(const StateCheck *);
+  bool check_due() const;
   void check_state();
+  void report_state(int bad);
   void set_timestep(double);
 };
 

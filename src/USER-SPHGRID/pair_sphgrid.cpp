@@ -125,7 +125,18 @@ inline int popcount8(int b)
   return n;
 #endif
 }
+// the sum of a pair loop's per-lane sums, pairwise: log2(LANES) vector adds
+// where a sum lane by lane is LANES dependent scalar adds (GCC may not
+// reorder a floating-point sum itself)
+SPHGRID_INLINE inline double lane_sum(double *acc)
+{
+  for (int half = LANES / 2; half >= 1; half /= 2)
+#pragma omp simd
+    for (int k = 0; k < half; k++) acc[k] += acc[k + half];
+  return acc[0];
+}
 }    // namespace
+static_assert((SPHGRID_LANES & (SPHGRID_LANES - 1)) == 0, "the lanes are a power of two");
 static_assert(SPHGRID_LANES <= 8, "a window's lanes are the 8 bits of an unsigned char");
 
 template <class BODY> SPHGRID_INLINE inline void PairSPHGrid::for_neighbors(int ii, int i, BODY &&body) const
@@ -669,7 +680,8 @@ bool PairSPHGrid::column_used(int c) const
   }
 }
 
-void PairSPHGrid::grow(int n)
+// true where the columns were (re)allocated
+bool PairSPHGrid::grow(int n)
 {
   int used = 0, set = 0;
   for (int c = 0; c < NCOLUMNS; c++)
@@ -678,14 +690,16 @@ void PairSPHGrid::grow(int n)
       set |= 1 << c;
     }
   // (a new pair_style may have changed the set of columns in use)
-  if (n <= nmax && colstore && set == columns_set) return;
+  if (n <= nmax && colstore && set == columns_set) return false;
   nmax = atom->nmax > n ? atom->nmax : n;
   columns_set = set;
   memory->destroy(colstore);
   const bigint len = nmax + LANES;
   memory->create(colstore, (used + 1) * len, "pair:col");
+  // all zeros: the zero column, and the sum columns, which every pass leaves
+  // zero (symmetric_pair_sum(), eval_forces())
   double *const zero = colstore + used * len;
-  for (bigint k = 0; k < len; k++) zero[k] = 0.0;
+  for (bigint k = 0; k < (used + 1) * len; k++) colstore[k] = 0.0;
   int next = 0;
   for (int c = 0; c < NCOLUMNS; c++) col[c] = column_used(c) ? colstore + (next++) * len : zero;
   if (wall_mode != NO_WALL) {
@@ -694,6 +708,7 @@ void PairSPHGrid::grow(int n)
     memory->create(wallsum, nmax, 8, "pair:wallsum");
     memory->create(vwall, nmax, 3, "pair:vwall");
   }
+  return true;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -705,7 +720,7 @@ void PairSPHGrid::compute(int eflag, int vflag)
   const int nall = atom->nlocal + atom->nghost;
   // (grow() also reallocates when a new pair_style changed the columns in use)
   if (nall > nmax || !colstore || (wall_mode != NO_WALL && !wallsum)) nmax = 0;
-  grow(nall);
+  const bool reallocated = grow(nall);
 
   const bool rebuilt = win_ncalls != neighbor->ncalls;
   if (rebuilt) {
@@ -717,7 +732,11 @@ void PairSPHGrid::compute(int eflag, int vflag)
   // the drift since the last prune is measured as the columns are filled
   const bool fresh = rebuilt || update->setupflag;
   const bool track = prune_mode != PRUNE_NO && !fresh && drift_tracked && nall <= xprune_len;
-  prepare_particles(nall, track);
+  // the mass, viscosity and h of an atom index change only where the atoms
+  // were exchanged or sorted, i.e. at a list build, unless masses are per
+  // atom or h varies
+  const bool constants = fresh || reallocated || atom->rmass || h_min != h_max;
+  prepare_particles(nall, track, constants);
   prune_if_needed(fresh, track);
   if (rebuilt && update->setupflag) window_statistics();
   if (!update->setupflag) nsteps_run++;
@@ -743,11 +762,22 @@ void PairSPHGrid::compute(int eflag, int vflag)
    per-particle quantities of the pair loop, for owned and ghost particles
 ------------------------------------------------------------------------- */
 
-void PairSPHGrid::prepare_particles(int n, bool track)
+void PairSPHGrid::prepare_particles(int n, bool track, bool constants)
 {
   const bool d3 = domain->dimension == 3;
   if (track) last_drift = d3 ? fill_columns<3, true>(n) : fill_columns<2, true>(n);
   else d3 ? fill_columns<3, false>(n) : fill_columns<2, false>(n);
+  if (constants) {
+    const double *h = fix->h();
+    const int *type = atom->type;
+    const double *rmass = atom->rmass, *mass = atom->mass;
+    double *const H = col[CH], *const M = col[CM], *const MU = col[CMU];
+    for (int i = 0; i < n; i++) {
+      H[i] = h[i];
+      M[i] = rmass ? rmass[i] : mass[type[i]];
+      MU[i] = mat[type[i]].mu;
+    }
+  }
 
   double **v = atom->v;
   const int *mask = atom->mask;
@@ -765,40 +795,45 @@ void PairSPHGrid::prepare_particles(int n, bool track)
       for (int i = n; i < n + LANES; i++) c[k][i] = 0.0;
 }
 
-// position, velocity, midpoint, mass, viscosity and h columns; with DRIFT,
+// position, velocity and midpoint columns; with DRIFT,
 // the drift since the last prune (prune_if_needed()) as they are written
 template <int DIM, bool DRIFT> double PairSPHGrid::fill_columns(int n)
 {
-  double **x = atom->x, **v = atom->v;
+  if (n == 0) return 0.0;
+  const double *const x = &atom->x[0][0], *const v = &atom->v[0][0];
   const double *h = fix->h();
-  const int *type = atom->type;
-  const double *rmass = atom->rmass, *mass = atom->mass;
   // the continuity rate's midpoint x^{n+1/2} = x^{n+1} - dt/2 v^{n+1/2}
   // (at set-up no step is taken: the current positions)
   const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
-  double *const *c = col;
-  // (with one h for all, the loops use h_max, not a particle's h)
-  const bool varh = h_min != h_max;
-  const double *const X0 = xprune, *const H0 = xprune + DIM * xprune_len;
+  // (local pointers: a member read in the loop keeps it scalar)
+  double *cx[3], *cv[3], *cxm[3];
+  const double *x0[3];
+  for (int k = 0; k < 3; k++) {
+    cx[k] = col[CX + k];
+    cv[k] = col[CVX + k];
+    cxm[k] = col[CXM + k];
+    x0[k] = xprune + k * xprune_len;
+  }
+  // (with one h for all, the loops use h_max, not a particle's h: its
+  // change is h - h, 0)
+  const double *const H0 = h_min != h_max ? xprune + DIM * xprune_len : h;
   double d2 = 0.0, dh = 0.0;
+#pragma omp simd reduction(max : d2, dh)
   for (int i = 0; i < n; i++) {
     double a = 0.0, b = 0.0;
     for (int k = 0; k < DIM; k++) {
-      const double xk = x[i][k], xm = xk - half_dt * v[i][k];
-      c[CX + k][i] = xk;
-      c[CVX + k][i] = v[i][k];
-      c[CXM + k][i] = xm;
+      const double xk = x[3 * i + k], vk = v[3 * i + k], xm = xk - half_dt * vk;
+      cx[k][i] = xk;
+      cv[k][i] = vk;
+      cxm[k][i] = xm;
       if (DRIFT) {
-        const double d = xk - X0[k * xprune_len + i], m = xm - X0[k * xprune_len + i];
+        const double d = xk - x0[k][i], m = xm - x0[k][i];
         a += d * d;
         b += m * m;
       }
     }
-    c[CH][i] = h[i];
-    c[CM][i] = rmass ? rmass[i] : mass[type[i]];
-    c[CMU][i] = mat[type[i]].mu;
     if (DRIFT) {
-      const double e = varh ? fabs(h[i] - H0[i]) : 0.0;
+      const double e = fabs(h[i] - H0[i]);
       d2 = d2 > a ? d2 : a;
       d2 = d2 > b ? d2 : b;
       dh = dh > e ? dh : e;
@@ -819,6 +854,26 @@ void PairSPHGrid::prepare_state(int n)
 // particles from .. to - 1, in one pass.
 void PairSPHGrid::density_columns(int from, int to, bool eos)
 {
+  // one Tait material for all, of a whole gamma (water's 7): a vector loop
+  if (eos && to - from > 1 && !(av_alpha > 0.0 || av_beta > 0.0)) {
+    bool one = mat[1].eos == Material::TAIT;
+    for (int t = 2; t <= atom->ntypes; t++)
+      one = one && mat[t].eos == mat[1].eos && mat[t].rho0 == mat[1].rho0 && mat[t].B == mat[1].B &&
+          mat[t].gamma == mat[1].gamma && mat[t].pb == mat[1].pb;
+    if (one) {
+      switch (mat[1].igamma) {
+        case 7: return tait_density_columns<7>(from, to);
+        case 1: return tait_density_columns<1>(from, to);
+        case 2: return tait_density_columns<2>(from, to);
+        case 3: return tait_density_columns<3>(from, to);
+        case 4: return tait_density_columns<4>(from, to);
+        case 5: return tait_density_columns<5>(from, to);
+        case 6: return tait_density_columns<6>(from, to);
+        case 8: return tait_density_columns<8>(from, to);
+        default: break;
+      }
+    }
+  }
   const int *type = atom->type;
   const double *rho = fix->rho();
   double *p = fix->pressure();
@@ -837,6 +892,30 @@ void PairSPHGrid::density_columns(int from, int to, bool eos)
   }
   if (av_alpha > 0.0 || av_beta > 0.0)
     for (int i = from; i < to; i++) col[CC][i] = mat[type[i]].sound_speed(rho[i]);
+}
+
+// density_columns() for one Tait material of exponent G: the same
+// arithmetic (Material::pressure()) without a call per particle
+template <int G> void PairSPHGrid::tait_density_columns(int from, int to)
+{
+  const double B = mat[1].B, rho0 = mat[1].rho0, pb = mat[1].pb;
+  const double *const rho = fix->rho();
+  double *const p = fix->pressure();
+  double *const prho2 = col[CPRHO2], *const rhoinv = col[CRHOINV];
+  const double *const mass = col[CM], *const mu = col[CMU];
+  double *const mprho2 = col[CMPRHO2], *const mrhoinv = col[CMRHOINV], *const mmurho = col[CMMURHO];
+#pragma omp simd simdlen(SPHGRID_LANES)
+  for (int i = from; i < to; i++) {
+    const double r = rho[i];
+    const double pi = B * (Material::whole_power<G>(r / rho0) - 1.0) + pb;
+    const double ri = 1.0 / r, pr2 = pi * ri * ri;
+    p[i] = pi;
+    rhoinv[i] = ri;
+    prho2[i] = pr2;
+    mprho2[i] = mass[i] * pr2;
+    mrhoinv[i] = mass[i] * ri;
+    mmurho[i] = mass[i] * ri * mu[i];
+  }
 }
 
 SPHGRID_INLINE inline PairSPHGrid::Particle PairSPHGrid::particle(int i) const
@@ -1215,9 +1294,6 @@ void PairSPHGrid::density_summation()
 
 void PairSPHGrid::density_rate()
 {
-  double *drho = fix->drho();
-  const int nall = atom->nlocal + atom->nghost;
-  for (int i = 0; i < nall; i++) drho[i] = 0.0;
   RateCall call{this};
   kern.dispatch(call);
   if (force->newton_pair) {
@@ -1229,6 +1305,7 @@ void PairSPHGrid::density_rate()
 /* ----------------------------------------------------------------------
    A sum over the pairs of the half list that is symmetric in i and j:
      out_i += sum_j m_j g(i, j),  out_j += m_i g(i, j)  (g(i, j) = g(j, i))
+   (with add false, out is set to the sum, not added to)
    the form of the summation density (g = W_ij) and of the continuity rate
    (g = v_ij . grad_i W_ij); g(pi, pj, valid) is 0 where valid is false.
    A constant factor of every g (the kernel's factor of h, for one h) is
@@ -1236,7 +1313,7 @@ void PairSPHGrid::density_rate()
    With newton off, a ghost j's share is left to its owner.
 ------------------------------------------------------------------------- */
 
-template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, double scale, G &&g_in)
+template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, double scale, bool add, G &&g_in)
 {
   // a local copy, whose captures the stores to S below cannot alias
   const typename std::decay<G>::type g = g_in;
@@ -1244,8 +1321,7 @@ template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, double scal
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const double *const M = col[CM];
-  double *const S = col[CSUM0];
-  for (int j = 0; j < nall + LANES; j++) S[j] = 0.0;
+  double *const S = col[CSUM0];    // zero here, and left zero
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const Particle pi = particle(i);
@@ -1257,13 +1333,19 @@ template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, double scal
       // the j of one window are distinct
       S[j] += pi.m * gij;
     });
-    double sum = 0.0;
-    for (int k = 0; k < LANES; k++) sum += acc[k];
-    S[i] += sum;
+    S[i] += lane_sum(acc);
   }
-  // with newton off, a ghost j's share is left to its owner
+  // with newton off, a ghost j's share is left to its owner (its out is 0)
   const int nout = force->newton_pair ? nall : nlocal;
-  for (int j = 0; j < nout; j++) out[j] += scale * S[j];
+  for (int j = 0; j < nout; j++) {
+    out[j] = (add ? out[j] : 0.0) + scale * S[j];
+    S[j] = 0.0;
+  }
+  for (int j = nout; j < nall; j++) {
+    if (!add) out[j] = 0.0;
+    S[j] = 0.0;
+  }
+  for (int j = nall; j < nall + LANES; j++) S[j] = 0.0;
 }
 
 template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
@@ -1282,7 +1364,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
   // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij (in 2d without z);
   // for one h the kernel's factor of h multiplies the sums, not each pair
   const double scale = VARH ? 1.0 : KE::gradient_scale(hinv_u);
-  symmetric_pair_sum(fix->drho(), scale, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
+  symmetric_pair_sum(fix->drho(), scale, false, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
     const double vx = pi.v[0] - VX[j], vy = pi.v[1] - VY[j];
     const double vz = DIM == 3 ? pi.vz - VZ[j] : 0.0;
     const double dx = pi.xm[0] - X[j], dy = pi.xm[1] - Y[j];
@@ -1317,7 +1399,7 @@ template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_density()
   for (int i = 0; i < nall; i++) rho[i] = 0.0;
   for (int i = 0; i < nlocal; i++) rho[i] = M[i] * KE::w(0.0, 1.0 / H[i]);
 
-  symmetric_pair_sum(rho, 1.0, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
+  symmetric_pair_sum(rho, 1.0, true, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
     const double dx = pi.x[0] - X[j], dy = pi.x[1] - Y[j];
     const double dz = DIM == 3 ? pi.z - Z[j] : 0.0;
     const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
@@ -1492,12 +1574,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   const int *ilist = list->ilist, *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
-  // the sums of the j forces (in 2d no z)
-  if (!evflag)
-    for (int j = 0; j < nall + LANES; j++) {
-      FX[j] = FY[j] = 0.0;
-      if (DIM == 3) FZ[j] = 0.0;
-    }
+  // FX, FY, FZ: the sums of the j forces (in 2d no z), zero here and left zero
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -1594,11 +1671,9 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
           FZ[j] -= fz;
         }
       });
-      for (int k = 0; k < LANES; k++) {
-        fxi += accx[k];
-        fyi += accy[k];
-        fzi += accz[k];
-      }
+      fxi = lane_sum(accx);
+      fyi = lane_sum(accy);
+      if (DIM == 3) fzi = lane_sum(accz);
     } else {
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
@@ -1623,12 +1698,20 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   }
 
   // with newton off, a ghost j's share is computed by its owner
-  if (!evflag)
-    for (int j = 0; j < (newton_pair ? nall : nlocal); j++) {
+  if (!evflag) {
+    const int nout = newton_pair ? nall : nlocal;
+    for (int j = 0; j < nout; j++) {
       f0[3 * j] += FX[j];
       f0[3 * j + 1] += FY[j];
       if (DIM == 3) f0[3 * j + 2] += FZ[j];
+      FX[j] = FY[j] = 0.0;
+      if (DIM == 3) FZ[j] = 0.0;
     }
+    for (int j = nout; j < nall + LANES; j++) {
+      FX[j] = FY[j] = 0.0;
+      if (DIM == 3) FZ[j] = 0.0;
+    }
+  }
 }
 
 /* ---------------------------------------------------------------------- */

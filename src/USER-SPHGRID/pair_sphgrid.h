@@ -58,6 +58,12 @@ class PairSPHGrid : public Pair {
   int wall_groupbit() const { return wallbit; }
   // the wall colour of fluid particle i of the last force evaluation (walls only)
   double wall_colour(int i) const { return wallsum ? wallsum[i][0] : 0.0; }
+  // the wall colours as one array, colour i at [stride * i] (no walls: nullptr)
+  const double *wall_colours(int &stride) const
+  {
+    stride = 8;
+    return wallsum ? &wallsum[0][0] : nullptr;
+  }
   // a fluid particle whose wall colour exceeds this lies inside the wall, beyond
   // the 7/8 of a 3d corner plus the few per cent of a lattice's kernel sum
   static constexpr double WALL_INSIDE = 0.9;
@@ -189,17 +195,18 @@ class PairSPHGrid : public Pair {
   void allocate();
   void h_statistics();
   void warn_search_cost();
-  void grow(int);
-  void prepare_particles(int n, bool track);
+  bool grow(int);
+  void prepare_particles(int n, bool track, bool constants);
   template <int DIM, bool DRIFT> double fill_columns(int n);
   void prepare_state(int n);
   void density_columns(int from, int to, bool eos);
+  template <int G> void tait_density_columns(int from, int to);
   void density_summation();
   void density_rate();
   void wall_state();
   void forces();
 
-  template <class G> void symmetric_pair_sum(double *out, double scale, G &&g);
+  template <class G> void symmetric_pair_sum(double *out, double scale, bool add, G &&g);
   template <int DIM, class SHAPE, bool VARH> void eval_density();
   template <int DIM, class SHAPE> void eval_wall();
   template <int DIM, class SHAPE> void call_rate();

@@ -49,6 +49,16 @@ namespace SPHGrid {
       return r;
     }
 
+    // gamma_power() for a gamma G known at compile time: the same
+    // multiplications in the same order, in a form a vector loop takes
+    // (unrolled by the template: a loop inside a vector loop keeps it scalar)
+    template <int E> static inline double power_step(double r, double b)
+    {
+      if constexpr (E == 0) return r;
+      else return power_step<(E >> 1)>((E & 1) ? r * b : r, b * b);
+    }
+    template <int G> static inline double whole_power(double x) { return power_step<G>(1.0, x); }
+
     double pressure(double rho) const
     {
       if (eos == TAIT) return B * (gamma_power(rho / rho0) - 1.0) + pb;

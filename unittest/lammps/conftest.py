@@ -86,7 +86,8 @@ def gather(inst, name, count=1):
 
 
 def lattice_deck(dim=2, n=8, kernel="wendland/c2", hdx=1.3, extra_pair="", fix_args="",
-                 perturb=0.0, seed=12345, eos="tait 1000.0 10.0 7.0 pb 50.0 mu 1.0e-3", load=True):
+                 perturb=0.0, seed=12345, eos="tait 1000.0 10.0 7.0 pb 50.0 mu 1.0e-3", load=True,
+                 enforce2d=True):
     """A periodic lattice of n^dim particles of spacing 1e-3 (SI), ready to run
     (with `plugin load` unless load is False)."""
     dx = 1.0e-3
@@ -112,7 +113,7 @@ fix sph all sphgrid h {hdx * dx} {fix_args}
 """
     if perturb > 0.0:
         lines += f"displace_atoms all random {perturb * dx} {perturb * dx} {0 if dim == 2 else perturb * dx} {seed} units box\n"
-    if dim == 2:
+    if dim == 2 and enforce2d:
         lines += "fix 2d all enforce2d\n"
     return lines
 

@@ -52,6 +52,34 @@ def test_equation_of_state_per_type(lmp, eos, rho0, c0, extra, p_of):
     assert np.ptp(rho[one]) > 0
 
 
+@pytest.mark.parametrize("gamma", [7.0, 3.0, 1.0, 7.5])
+@pytest.mark.parametrize("ntypes", [1, 2])
+def test_tait_pressure_of_one_material(lmp, gamma, ntypes):
+    # One Tait material for all particles (with two types of the same
+    # coefficients too): the pressure loop then runs as one vector loop, with
+    # x^gamma by repeated squaring for a whole gamma. It must follow
+    # p = B ((rho/rho0)^gamma - 1) + pb, B = c0^2 rho0 / gamma: x^gamma has
+    # at most ~4 roundings of eps against NumPy's pow, so |dp| <= 8 eps B x^gamma
+    # (+ the rounding of pb).
+    rho0, c0, pb = 1000.0, 10.0, 30.0
+    deck = lattice_deck(n=6, load=False, eos=f"tait {rho0} {c0} {gamma} pb {pb} mu 1.0e-3")
+    if ntypes == 2:
+        deck = deck.replace("create_box 1 box", "create_box 2 box").replace("mass 1 0.001", "mass * 0.001")
+    commands(lmp, deck)
+    if ntypes == 2:
+        lmp.command("set atom 1*18 type 2")
+    rng = np.random.default_rng(3)
+    for i in range(1, 37):
+        lmp.command(f"set atom {i} d_rho {rho0 * (1.0 + 0.02 * (rng.random() - 0.5))}")
+    lmp.command("run 0")
+    rho, p = gather(lmp, "d_rho"), gather(lmp, "d_p")
+    B, x = c0**2 * rho0 / gamma, rho / rho0
+    expect = B * (x**gamma - 1.0) + pb
+    eps = np.finfo(float).eps
+    np.testing.assert_allclose(p, expect, rtol=0, atol=8 * eps * B * (x**gamma).max() + 2 * eps * pb)
+    assert np.ptp(p) > 100 * 8 * eps * B   # pressures that differ, well above the tolerance
+
+
 def channel(layers, h, tail):
     """A 2D channel of 10 fluid rows (dx = 1e-4) between `layers` rows of
     wall particles below and above, 8 columns, periodic along x."""

@@ -127,6 +127,35 @@ run 0
     np.testing.assert_allclose(v1, v0 + dv, rtol=1e-12, atol=1e-12 * np.abs(v0).max())
 
 
+def test_2d_runs_without_enforce2d(tmp_path):
+    # In 2d fix sphgrid moves only x and y and keeps v_z = 0 itself, so fix
+    # enforce2d changes nothing: with and without it the trajectories agree
+    # bit for bit, even under a force along z (fix addforce) that enforce2d
+    # zeroes, and z stays where the lattice put it.
+    from lammps import lammps
+
+    def state(enforce2d):
+        inst = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+        try:
+            commands(inst, lattice_deck(dim=2, n=10, perturb=0.2, enforce2d=False))
+            inst.command("velocity all create 1.0e17 4928 dist gaussian")
+            inst.command("fix push all addforce 1.0e-3 0.0 5.0e-3")
+            if enforce2d:
+                inst.command("fix 2d all enforce2d")
+            inst.command("timestep 1.0e-5")
+            inst.command("run 50")
+            return gather(inst, "x", 3), gather(inst, "v", 3)
+        finally:
+            inst.close()
+
+    x1, v1 = state(True)
+    x0, v0 = state(False)
+    assert np.abs(v1[:, :2]).max() > 0.0
+    np.testing.assert_array_equal(x0, x1)
+    np.testing.assert_array_equal(v0, v1)
+    assert np.all(x0[:, 2] == 0.0) and np.all(v0[:, 2] == 0.0)
+
+
 def test_adaptive_time_step_follows_the_limits(lmp):
     commands(lmp, lattice_deck(n=10, perturb=0.1, fix_args="adaptive yes", load=False))
     lmp.command("timestep 1.0")  # far too large: the fix sets the step
