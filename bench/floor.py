@@ -60,6 +60,10 @@ def main():
                    f"data as in a window, without the j sums the force loop also updates): "
                    f"{100 * lanes_per_s / floor_cand:.0f} %. What is left is mostly in the lanes without a pair "
                    "inside the support."]
+    md += ["", "The floors model the loop for particles of different masses, which reads 10 doubles of each "
+               "j. The speed deck's particles share one mass and one viscosity, so pair sphgrid runs its "
+               "one-mass loop: it reads 8 doubles of j (position, velocity, p/rho^2, 1/rho) besides the j force "
+               "sums, and the mass multiplies each sum once (pair_style sphgrid, Implementation notes)."]
     common.save("floor", {"benchmark": "floor", "floor": fl, "measured_pairs_per_s": thr["pairs_per_s"],
                           "bound_pairs_per_s": bound}, "\n".join(md) + "\n")
     print("\n".join(md))

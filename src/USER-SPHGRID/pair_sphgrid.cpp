@@ -203,6 +203,7 @@ PairSPHGrid::PairSPHGrid(LAMMPS *lmp) : Pair(lmp)
   colstore = nullptr;
   columns_set = 0;
   h_min = 0.0;
+  one_mass = one_mu = 0.0;
   listwin = prunedwin = Windows{nullptr, nullptr, nullptr, nullptr, nullptr, 0, 0, 0};
   win = &listwin;
   win_ncalls = -1;
@@ -861,15 +862,17 @@ void PairSPHGrid::density_columns(int from, int to, bool eos)
       one = one && mat[t].eos == mat[1].eos && mat[t].rho0 == mat[1].rho0 && mat[t].B == mat[1].B &&
           mat[t].gamma == mat[1].gamma && mat[t].pb == mat[1].pb;
     if (one) {
+      // (with one mass, the force loop reads no mass-weighted columns)
+      const bool m = !find_one_mass();
       switch (mat[1].igamma) {
-        case 7: return tait_density_columns<7>(from, to);
-        case 1: return tait_density_columns<1>(from, to);
-        case 2: return tait_density_columns<2>(from, to);
-        case 3: return tait_density_columns<3>(from, to);
-        case 4: return tait_density_columns<4>(from, to);
-        case 5: return tait_density_columns<5>(from, to);
-        case 6: return tait_density_columns<6>(from, to);
-        case 8: return tait_density_columns<8>(from, to);
+        case 7: return m ? tait_density_columns<7, true>(from, to) : tait_density_columns<7, false>(from, to);
+        case 1: return m ? tait_density_columns<1, true>(from, to) : tait_density_columns<1, false>(from, to);
+        case 2: return m ? tait_density_columns<2, true>(from, to) : tait_density_columns<2, false>(from, to);
+        case 3: return m ? tait_density_columns<3, true>(from, to) : tait_density_columns<3, false>(from, to);
+        case 4: return m ? tait_density_columns<4, true>(from, to) : tait_density_columns<4, false>(from, to);
+        case 5: return m ? tait_density_columns<5, true>(from, to) : tait_density_columns<5, false>(from, to);
+        case 6: return m ? tait_density_columns<6, true>(from, to) : tait_density_columns<6, false>(from, to);
+        case 8: return m ? tait_density_columns<8, true>(from, to) : tait_density_columns<8, false>(from, to);
         default: break;
       }
     }
@@ -895,8 +898,9 @@ void PairSPHGrid::density_columns(int from, int to, bool eos)
 }
 
 // density_columns() for one Tait material of exponent G: the same
-// arithmetic (Material::pressure()) without a call per particle
-template <int G> void PairSPHGrid::tait_density_columns(int from, int to)
+// arithmetic (Material::pressure()) without a call per particle; the
+// mass-weighted columns only with MASS
+template <int G, bool MASS> void PairSPHGrid::tait_density_columns(int from, int to)
 {
   const double B = mat[1].B, rho0 = mat[1].rho0, pb = mat[1].pb;
   const double *const rho = fix->rho();
@@ -912,9 +916,11 @@ template <int G> void PairSPHGrid::tait_density_columns(int from, int to)
     p[i] = pi;
     rhoinv[i] = ri;
     prho2[i] = pr2;
-    mprho2[i] = mass[i] * pr2;
-    mrhoinv[i] = mass[i] * ri;
-    mmurho[i] = mass[i] * ri * mu[i];
+    if (MASS) {
+      mprho2[i] = mass[i] * pr2;
+      mrhoinv[i] = mass[i] * ri;
+      mmurho[i] = mass[i] * ri * mu[i];
+    }
   }
 }
 
@@ -1254,7 +1260,12 @@ struct ForceCall {
 template <int DIM, class SHAPE> void PairSPHGrid::call_rate()
 {
   const bool walls = wall_mode != NO_WALL, varh = h_min != h_max;
-  if (walls && varh) eval_rate<DIM, SHAPE, WALL | VARIABLE_H>();
+  if (find_one_mass()) {
+    if (walls && varh) eval_rate<DIM, SHAPE, WALL | VARIABLE_H | ONE_MASS>();
+    else if (walls) eval_rate<DIM, SHAPE, WALL | ONE_MASS>();
+    else if (varh) eval_rate<DIM, SHAPE, VARIABLE_H | ONE_MASS>();
+    else eval_rate<DIM, SHAPE, ONE_MASS>();
+  } else if (walls && varh) eval_rate<DIM, SHAPE, WALL | VARIABLE_H>();
   else if (walls) eval_rate<DIM, SHAPE, WALL>();
   else if (varh) eval_rate<DIM, SHAPE, VARIABLE_H>();
   else eval_rate<DIM, SHAPE, 0>();
@@ -1313,7 +1324,8 @@ void PairSPHGrid::density_rate()
    With newton off, a ghost j's share is left to its owner.
 ------------------------------------------------------------------------- */
 
-template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, double scale, bool add, G &&g_in)
+template <bool ONE, class G>
+void PairSPHGrid::symmetric_pair_sum(double *out, double scale, bool add, G &&g_in)
 {
   // a local copy, whose captures the stores to S below cannot alias
   const typename std::decay<G>::type g = g_in;
@@ -1329,14 +1341,16 @@ template <class G> void PairSPHGrid::symmetric_pair_sum(double *out, double scal
     for_neighbors(ii, i, [&](int k, int j, bool valid) SPHGRID_INLINE {
       // every lane computes; g is 0 for a lane without a pair
       const double gij = g(pi, j, valid);
-      acc[k] += M[j] * gij;
+      // (ONE: the one mass multiplies the sums, not each pair)
+      acc[k] += ONE ? gij : M[j] * gij;
       // the j of one window are distinct
-      S[j] += pi.m * gij;
+      S[j] += ONE ? gij : pi.m * gij;
     });
     S[i] += lane_sum(acc);
   }
   // with newton off, a ghost j's share is left to its owner (its out is 0)
   const int nout = force->newton_pair ? nall : nlocal;
+  if (ONE) scale *= one_mass;
   for (int j = 0; j < nout; j++) {
     out[j] = (add ? out[j] : 0.0) + scale * S[j];
     S[j] = 0.0;
@@ -1364,7 +1378,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_rate()
   // v_ij . grad_i W_ij at the midpoint x_ij - dt/2 v_ij (in 2d without z);
   // for one h the kernel's factor of h multiplies the sums, not each pair
   const double scale = VARH ? 1.0 : KE::gradient_scale(hinv_u);
-  symmetric_pair_sum(fix->drho(), scale, false, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
+  symmetric_pair_sum<bool(TERMS & ONE_MASS)>(fix->drho(), scale, false, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
     const double vx = pi.v[0] - VX[j], vy = pi.v[1] - VY[j];
     const double vz = DIM == 3 ? pi.vz - VZ[j] : 0.0;
     const double dx = pi.xm[0] - X[j], dy = pi.xm[1] - Y[j];
@@ -1399,7 +1413,7 @@ template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_density()
   for (int i = 0; i < nall; i++) rho[i] = 0.0;
   for (int i = 0; i < nlocal; i++) rho[i] = M[i] * KE::w(0.0, 1.0 / H[i]);
 
-  symmetric_pair_sum(rho, 1.0, true, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
+  symmetric_pair_sum<false>(rho, 1.0, true, [=](const Particle &pi, int j, bool valid) SPHGRID_INLINE {
     const double dx = pi.x[0] - X[j], dy = pi.x[1] - Y[j];
     const double dz = DIM == 3 ? pi.z - Z[j] : 0.0;
     const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
@@ -1525,6 +1539,20 @@ template <int DIM, class SHAPE> void PairSPHGrid::eval_wall()
 
 /* ---------------------------------------------------------------------- */
 
+// true where every particle has the same mass and viscosity (one_mass,
+// one_mu): the pair loops then leave m_j out of each pair and multiply by it
+// once (masses per type; per-atom masses are taken as different)
+bool PairSPHGrid::find_one_mass()
+{
+  one_mass = one_mu = 0.0;
+  if (atom->rmass || !atom->mass) return false;
+  for (int t = 2; t <= atom->ntypes; t++)
+    if (atom->mass[t] != atom->mass[1] || mat[t].mu != mat[1].mu) return false;
+  one_mass = atom->mass[1];
+  one_mu = mat[1].mu;
+  return one_mass > 0.0;
+}
+
 void PairSPHGrid::forces()
 {
   int terms = 0;
@@ -1536,6 +1564,7 @@ void PairSPHGrid::forces()
   if (av_alpha > 0.0 || av_beta > 0.0) terms |= ARTIFICIAL;
   if (wall_mode != NO_WALL) terms |= WALL;
   if (h_min != h_max) terms |= VARIABLE_H;
+  if (find_one_mass()) terms |= ONE_MASS;
 
   ForceCall call{this, terms};
   kern.dispatch(call);
@@ -1548,6 +1577,9 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   constexpr bool AV = TERMS & ARTIFICIAL;
   constexpr bool WALLS = TERMS & WALL;
   constexpr bool VARH = TERMS & VARIABLE_H;
+  // one mass m and viscosity mu for all: m_j = m leaves every pair term, and
+  // m_j (mu_i + mu_j) / (rho_i rho_j) = m 2 mu / (rho_i rho_j)
+  constexpr bool ONE = TERMS & ONE_MASS;
   const double kappa = SHAPE::kappa;
 
   double *const f0 = &atom->f[0][0];
@@ -1557,6 +1589,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   const double *const VVX = col[CVVX], *const VVY = col[CVVY], *const VVZ = col[CVVZ];
   const double *const M = col[CM], *const RHOINV = col[CRHOINV];
   const double *const MPRHO2 = col[CMPRHO2], *const MRHOINV = col[CMRHOINV], *const MMURHO = col[CMMURHO];
+  const double *const PRHO2 = col[CPRHO2];
   const double *const H = col[CH], *const CS = col[CC], *const WL = col[CWALL];
   double *const FX = col[CSUM0], *const FY = col[CSUM1], *const FZ = col[CSUM2];
   const int newton_pair = force->newton_pair;
@@ -1568,6 +1601,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   // of h and the viscous regularisation are the same for every pair
   const double h_u = h_max, hinv_u = 1.0 / h_max, suppsq_u = kappa * h_max * kappa * h_max;
   const double gscale_u = KE::gradient_scale(hinv_u);
+  const double m_j = ONE ? one_mass : 1.0, two_mu = 2.0 * one_mu;
   const double eta2hsq_u = visc_eta2 * h_max * h_max;
 
   const int inum = list->inum;
@@ -1579,9 +1613,10 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const Particle pi = particle(i);
-    const double mi = pi.m * inv_ftm2v;    // force = mass * acceleration / ftm2v
+    // force = mass * acceleration / ftm2v; with ONE, times the one m_j
+    const double mi = pi.m * inv_ftm2v * m_j;
     const double mi_gscale_u = mi * gscale_u;
-    const double murho_i = pi.mu * pi.rhoinv;
+    const double murho_i = (ONE ? two_mu : pi.mu) * pi.rhoinv;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0;
@@ -1620,7 +1655,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       const double g = (valid & inside) ? mi_gscale * dfq : 0.0;
 
       // pressure (Monaghan 1992, eq. 3.3): - m_j (p_i/rho_i^2 + p_j/rho_j^2)
-      double press = -(pi.prho2 * M[j] + MPRHO2[j]);
+      double press = ONE ? -(pi.prho2 + PRHO2[j]) : -(pi.prho2 * M[j] + MPRHO2[j]);
 
       if (AV) {    // Monaghan 1992, eq. 4.1-4.2: only approaching pairs
         const double vdotr =
@@ -1629,7 +1664,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         const double cbar = 0.5 * (pi.c + CS[j]);
         const double rhobar_inv = 2.0 * pi.rhoinv * RHOINV[j] / (pi.rhoinv + RHOINV[j]);
         const double piij = (-alpha * cbar * muij + beta * muij * muij) * rhobar_inv;
-        press -= (vdotr < 0.0 ? piij : 0.0) * M[j];
+        press -= (vdotr < 0.0 ? piij : 0.0) * (ONE ? 1.0 : M[j]);
       }
 
       fx = press * dx;
@@ -1640,7 +1675,7 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
         const double on = WALLS ? 1.0 - freeslip * (pi.wall > WL[j] ? pi.wall : WL[j]) : 1.0;
         const double eta2hsq = VARH ? visc_eta2 * hbar * hbar : eta2hsq_u;
         // m_j (mu_i + mu_j) / (rho_i rho_j) = mu_i/rho_i m_j/rho_j + 1/rho_i m_j mu_j/rho_j
-        const double mmu = murho_i * MRHOINV[j] + pi.rhoinv * MMURHO[j];
+        const double mmu = ONE ? murho_i * RHOINV[j] : murho_i * MRHOINV[j] + pi.rhoinv * MMURHO[j];
         const double K = on * mmu * rsq / (rsq + eta2hsq);
         // without walls the viscous velocity is the velocity (values, not a
         // pointer to either column: a pointer select keeps GCC from

@@ -46,7 +46,8 @@ class PairSPHGrid : public Pair {
     ARTIFICIAL = 2,    // Monaghan artificial viscosity
     WALL = 4,          // Adami walls
     VARIABLE_H = 8,    // h differs between particles (else hbar = h for every pair)
-    NTERMS = 16
+    ONE_MASS = 16,     // one mass and one viscosity for every particle (no m_j per pair)
+    NTERMS = 32
   };
 
   const SPHGrid::Kernel &kernel() const { return kern; }
@@ -87,6 +88,8 @@ class PairSPHGrid : public Pair {
   SPHGrid::Material *mat;    // per type, 1..ntypes
   double h_max;              // largest h over all ranks when the lists were sized
   double h_min;              // smallest h: equal to h_max selects the uniform-h pair loop
+  double one_mass, one_mu;   // the mass and viscosity every particle has (ONE_MASS), else 0
+  bool find_one_mass();
   double h_mean;             // mean h
   double *htype;             // per type: largest h (sizes the pair cut-offs)
   double *htype_mean;        // per type: mean h
@@ -200,13 +203,13 @@ class PairSPHGrid : public Pair {
   template <int DIM, bool DRIFT> double fill_columns(int n);
   void prepare_state(int n);
   void density_columns(int from, int to, bool eos);
-  template <int G> void tait_density_columns(int from, int to);
+  template <int G, bool MASS> void tait_density_columns(int from, int to);
   void density_summation();
   void density_rate();
   void wall_state();
   void forces();
 
-  template <class G> void symmetric_pair_sum(double *out, double scale, bool add, G &&g);
+  template <bool ONE, class G> void symmetric_pair_sum(double *out, double scale, bool add, G &&g);
   template <int DIM, class SHAPE, bool VARH> void eval_density();
   template <int DIM, class SHAPE> void eval_wall();
   template <int DIM, class SHAPE> void call_rate();

@@ -31,6 +31,42 @@ def test_per_atom_mass_is_used(lmp):
     np.testing.assert_allclose(rho, expect, rtol=1e-12)
 
 
+@pytest.mark.parametrize("dim,options", [(2, ""), (3, ""), (2, "artificial 0.1 0.1")])
+def test_one_mass_loop_equals_per_atom_masses(dim, options):
+    # One mass for all particles takes the pair loops without m_j per pair
+    # (the mass multiplies the sums once); per-atom masses (atom_style
+    # sphere, rmass) take the general loops. Equal masses make the same
+    # physics, so the two must agree to the rounding of the reassociated
+    # products: a few eps per force term, grown over the steps; 1e-11 of the
+    # velocity scale is 1e4 times that and far below any real difference (a
+    # mass 1e-6 off moves v by ~1e-7 of its scale here).
+    from lammps import lammps
+
+    def state(per_atom):
+        inst = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+        try:
+            n = 8 if dim == 2 else 5
+            deck = lattice_deck(dim=dim, n=n, perturb=0.2, extra_pair=options)
+            mass = 1000.0 * 1.0e-3**dim
+            if per_atom:
+                deck = deck.replace("atom_style atomic", "atom_style sphere").replace(
+                    f"mass 1 {mass}", f"set group all mass {mass}")
+            commands(inst, deck)
+            inst.command("velocity all create 1.0e17 4928 dist gaussian")
+            inst.command("timestep 1.0e-5")
+            inst.command("run 50")
+            return gather(inst, "v", 3), gather(inst, "d_rho")
+        finally:
+            inst.close()
+
+    v1, r1 = state(False)
+    v0, r0 = state(True)
+    scale = np.abs(v0).max()
+    assert scale > 0.0
+    np.testing.assert_allclose(v1, v0, rtol=0, atol=1e-11 * scale)
+    np.testing.assert_allclose(r1, r0, rtol=1e-13)
+
+
 @pytest.mark.parametrize("eos,rho0,c0,extra,p_of", [
     ("tait", 1000.0, 10.0, "7.0 pb 30.0", lambda r: 10.0**2 * 1000.0 / 7.0 * ((r / 1000.0) ** 7 - 1) + 30.0),
     ("linear", 900.0, 5.0, "pb -2.0", lambda r: 25.0 * (r - 900.0) - 2.0),
