@@ -38,7 +38,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <memory>
 #include <vector>
 
 using namespace LAMMPS_NS;
@@ -411,19 +410,20 @@ int FixSPHGrid::half_step(bool drift, bool check)
 {
   if (atom->nlocal == 0) return 0;
   std::vector<double> tables;
-  std::unique_ptr<StateCheck> chk(check ? new StateCheck(this, tables) : nullptr);
+  const StateCheck c = check ? StateCheck(this, tables) : StateCheck{};
   const bool d2 = domain->dimension == 2;
   if (atom->rmass) {
-    if (drift) return d2 ? half_step<2, true, false, true>(nullptr) : half_step<3, true, false, true>(nullptr);
-    if (check) return d2 ? half_step<2, false, true, true>(chk.get()) : half_step<3, false, true, true>(chk.get());
-    return d2 ? half_step<2, false, false, true>(nullptr) : half_step<3, false, false, true>(nullptr);
+    if (drift) return d2 ? half_step<2, true, false, true>(c) : half_step<3, true, false, true>(c);
+    if (check) return d2 ? half_step<2, false, true, true>(c) : half_step<3, false, true, true>(c);
+    return d2 ? half_step<2, false, false, true>(c) : half_step<3, false, false, true>(c);
   }
-  if (drift) return d2 ? half_step<2, true, false, false>(nullptr) : half_step<3, true, false, false>(nullptr);
-  if (check) return d2 ? half_step<2, false, true, false>(chk.get()) : half_step<3, false, true, false>(chk.get());
-  return d2 ? half_step<2, false, false, false>(nullptr) : half_step<3, false, false, false>(nullptr);
+  if (drift) return d2 ? half_step<2, true, false, false>(c) : half_step<3, true, false, false>(c);
+  if (check) return d2 ? half_step<2, false, true, false>(c) : half_step<3, false, true, false>(c);
+  return d2 ? half_step<2, false, false, false>(c) : half_step<3, false, false, false>(c);
 }
 
-template <int DIM, bool DRIFT, bool CHECK, bool RMASS> int FixSPHGrid::half_step(const StateCheck *chk)
+// (failed by value: see StateCheck)
+template <int DIM, bool DRIFT, bool CHECK, bool RMASS> int FixSPHGrid::half_step(const StateCheck failed)
 {
   double *const x = &atom->x[0][0], *const v = &atom->v[0][0];
   const double *const f = &atom->f[0][0];
@@ -439,7 +439,6 @@ template <int DIM, bool DRIFT, bool CHECK, bool RMASS> int FixSPHGrid::half_step
   const double *const dtfm_t = dtfm_type.data();
   const double dt = dtv, dtf_ = dtf;
 
-  const StateCheck failed = CHECK ? *chk : StateCheck{};
   int bad = 0;
 #pragma omp simd reduction(| : bad)
   for (int i = 0; i < nlocal; i++) {

@@ -75,7 +75,7 @@ class FixSPHGrid : public Fix {
 
   void find_state();
   int half_step(bool drift, bool check);
-  template <int DIM, bool DRIFT, bool CHECK, bool RMASS> int half_step(const StateCheck *);
+  template <int DIM, bool DRIFT, bool CHECK, bool RMASS> int half_step(StateCheck);
   bool check_due() const;
   void check_state();
   void report_state(int bad);

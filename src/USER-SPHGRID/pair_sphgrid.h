@@ -57,9 +57,8 @@ class PairSPHGrid : public Pair {
   double hmax_type(int type) const { return htype[type]; }
   bool uniform_h() const { return h_min == h_max; }
   int wall_groupbit() const { return wallbit; }
-  // the wall colour of fluid particle i of the last force evaluation (walls only)
-  double wall_colour(int i) const { return wallsum ? wallsum[i][0] : 0.0; }
-  // the wall colours as one array, colour i at [stride * i] (no walls: nullptr)
+  // the wall colours of the fluid particles at the last force evaluation, as
+  // one array: particle i's at [stride * i] (no walls: nullptr)
   const double *wall_colours(int &stride) const
   {
     stride = 8;
