@@ -204,6 +204,7 @@ PairSPHGrid::PairSPHGrid(LAMMPS *lmp) : Pair(lmp)
   columns_set = 0;
   h_min = 0.0;
   one_mass = one_mu = 0.0;
+  one_mass_term = false;
   listwin = prunedwin = Windows{nullptr, nullptr, nullptr, nullptr, nullptr, 0, 0, 0};
   win = &listwin;
   win_ncalls = -1;
@@ -723,6 +724,9 @@ void PairSPHGrid::compute(int eflag, int vflag)
   if (nall > nmax || !colstore || (wall_mode != NO_WALL && !wallsum)) nmax = 0;
   const bool reallocated = grow(nall);
 
+  // the pair loops without m_j, where all particles share one mass and viscosity
+  one_mass_term = find_one_mass();
+
   const bool rebuilt = win_ncalls != neighbor->ncalls;
   if (rebuilt) {
     build_windows();
@@ -861,21 +865,11 @@ void PairSPHGrid::density_columns(int from, int to, bool eos)
     for (int t = 2; t <= atom->ntypes; t++)
       one = one && mat[t].eos == mat[1].eos && mat[t].rho0 == mat[1].rho0 && mat[t].B == mat[1].B &&
           mat[t].gamma == mat[1].gamma && mat[t].pb == mat[1].pb;
-    if (one) {
-      // (with one mass, the force loop reads no mass-weighted columns)
-      const bool m = !find_one_mass();
-      switch (mat[1].igamma) {
-        case 7: return m ? tait_density_columns<7, true>(from, to) : tait_density_columns<7, false>(from, to);
-        case 1: return m ? tait_density_columns<1, true>(from, to) : tait_density_columns<1, false>(from, to);
-        case 2: return m ? tait_density_columns<2, true>(from, to) : tait_density_columns<2, false>(from, to);
-        case 3: return m ? tait_density_columns<3, true>(from, to) : tait_density_columns<3, false>(from, to);
-        case 4: return m ? tait_density_columns<4, true>(from, to) : tait_density_columns<4, false>(from, to);
-        case 5: return m ? tait_density_columns<5, true>(from, to) : tait_density_columns<5, false>(from, to);
-        case 6: return m ? tait_density_columns<6, true>(from, to) : tait_density_columns<6, false>(from, to);
-        case 8: return m ? tait_density_columns<8, true>(from, to) : tait_density_columns<8, false>(from, to);
-        default: break;
-      }
-    }
+    // (with one mass, the force loop reads no mass-weighted columns)
+    const auto gammas = std::make_integer_sequence<int, TAIT_WHOLE_GAMMA_MAX>{};
+    if (one && (one_mass_term ? call_tait_columns<false>(mat[1].igamma, from, to, gammas)
+                              : call_tait_columns<true>(mat[1].igamma, from, to, gammas)))
+      return;
   }
   const int *type = atom->type;
   const double *rho = fix->rho();
@@ -895,6 +889,18 @@ void PairSPHGrid::density_columns(int from, int to, bool eos)
   }
   if (av_alpha > 0.0 || av_beta > 0.0)
     for (int i = from; i < to; i++) col[CC][i] = mat[type[i]].sound_speed(rho[i]);
+}
+
+// tait_density_columns<G, MASS>() for gamma = igamma in 1 .. sizeof...(G);
+// false for another gamma
+template <bool MASS, int... G>
+bool PairSPHGrid::call_tait_columns(int igamma, int from, int to, std::integer_sequence<int, G...>)
+{
+  using Fn = void (PairSPHGrid::*)(int, int);
+  static constexpr Fn table[] = {&PairSPHGrid::tait_density_columns<G + 1, MASS>...};
+  if (igamma < 1 || igamma > (int) sizeof...(G)) return false;
+  (this->*table[igamma - 1])(from, to);
+  return true;
 }
 
 // density_columns() for one Tait material of exponent G: the same
@@ -1260,7 +1266,7 @@ struct ForceCall {
 template <int DIM, class SHAPE> void PairSPHGrid::call_rate()
 {
   const bool walls = wall_mode != NO_WALL, varh = h_min != h_max;
-  if (find_one_mass()) {
+  if (one_mass_term) {
     if (walls && varh) eval_rate<DIM, SHAPE, WALL | VARIABLE_H | ONE_MASS>();
     else if (walls) eval_rate<DIM, SHAPE, WALL | ONE_MASS>();
     else if (varh) eval_rate<DIM, SHAPE, VARIABLE_H | ONE_MASS>();
@@ -1564,7 +1570,7 @@ void PairSPHGrid::forces()
   if (av_alpha > 0.0 || av_beta > 0.0) terms |= ARTIFICIAL;
   if (wall_mode != NO_WALL) terms |= WALL;
   if (h_min != h_max) terms |= VARIABLE_H;
-  if (find_one_mass()) terms |= ONE_MASS;
+  if (one_mass_term) terms |= ONE_MASS;
 
   ForceCall call{this, terms};
   kern.dispatch(call);

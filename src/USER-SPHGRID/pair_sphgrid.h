@@ -88,6 +88,7 @@ class PairSPHGrid : public Pair {
   double h_max;              // largest h over all ranks when the lists were sized
   double h_min;              // smallest h: equal to h_max selects the uniform-h pair loop
   double one_mass, one_mu;   // the mass and viscosity every particle has (ONE_MASS), else 0
+  bool one_mass_term;        // find_one_mass() of this step (compute())
   bool find_one_mass();
   double h_mean;             // mean h
   double *htype;             // per type: largest h (sizes the pair cut-offs)
@@ -203,6 +204,10 @@ class PairSPHGrid : public Pair {
   void prepare_state(int n);
   void density_columns(int from, int to, bool eos);
   template <int G, bool MASS> void tait_density_columns(int from, int to);
+  // the whole Tait exponents with a vector loop of their own
+  static constexpr int TAIT_WHOLE_GAMMA_MAX = 8;
+  template <bool MASS, int... G>
+  bool call_tait_columns(int igamma, int from, int to, std::integer_sequence<int, G...>);
   void density_summation();
   void density_rate();
   void wall_state();

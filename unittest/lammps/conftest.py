@@ -9,6 +9,7 @@ CTest sets SPHGRID_PLUGIN, SPHGRID_LMP, SPHGRID_MPIEXEC and SPHGRID_NP.
 
 import os
 import subprocess
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -68,14 +69,24 @@ def read_dump(path):
     return {c: data[:, k] for k, c in enumerate(cols)}
 
 
+@contextmanager
+def new_lammps(load=True):
+    """An in-process LAMMPS (with the plugin loaded unless load is False), closed after use."""
+    from lammps import lammps
+    inst = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    try:
+        if load:
+            inst.command(f"plugin load {PLUGIN}")
+        yield inst
+    finally:
+        inst.close()
+
+
 @pytest.fixture
 def lmp():
     """An in-process LAMMPS with the plugin loaded."""
-    from lammps import lammps
-    inst = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-    inst.command(f"plugin load {PLUGIN}")
-    yield inst
-    inst.close()
+    with new_lammps() as inst:
+        yield inst
 
 
 def gather(inst, name, count=1):

@@ -4,7 +4,7 @@ state per type, free-slip Adami walls (plug flow), frozen walls."""
 import numpy as np
 import pytest
 
-from conftest import PLUGIN, gather, kernel_w, lattice_deck, read_dump, run_lmp
+from conftest import PLUGIN, gather, kernel_w, lattice_deck, new_lammps, read_dump, run_lmp
 
 
 def commands(inst, text):
@@ -40,11 +40,8 @@ def test_one_mass_loop_equals_per_atom_masses(dim, options):
     # products: a few eps per force term, grown over the steps; 1e-11 of the
     # velocity scale is 1e4 times that and far below any real difference (a
     # mass 1e-6 off moves v by ~1e-7 of its scale here).
-    from lammps import lammps
-
     def state(per_atom):
-        inst = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-        try:
+        with new_lammps(load=False) as inst:
             n = 8 if dim == 2 else 5
             deck = lattice_deck(dim=dim, n=n, perturb=0.2, extra_pair=options)
             mass = 1000.0 * 1.0e-3**dim
@@ -56,8 +53,6 @@ def test_one_mass_loop_equals_per_atom_masses(dim, options):
             inst.command("timestep 1.0e-5")
             inst.command("run 50")
             return gather(inst, "v", 3), gather(inst, "d_rho")
-        finally:
-            inst.close()
 
     v1, r1 = state(False)
     v0, r0 = state(True)

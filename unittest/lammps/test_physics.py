@@ -6,7 +6,7 @@ limits and the checks that stop an unphysical run."""
 import numpy as np
 import pytest
 
-from conftest import KERNELS, PLUGIN, gather, kernel_w, lattice_deck, run_lmp
+from conftest import KERNELS, PLUGIN, gather, kernel_w, lattice_deck, new_lammps, run_lmp
 
 EPS = np.finfo(float).eps
 ALL_KERNELS = sorted(KERNELS)
@@ -132,11 +132,8 @@ def test_2d_runs_without_enforce2d(tmp_path):
     # enforce2d changes nothing: with and without it the trajectories agree
     # bit for bit, even under a force along z (fix addforce) that enforce2d
     # zeroes, and z stays where the lattice put it.
-    from lammps import lammps
-
     def state(enforce2d):
-        inst = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-        try:
+        with new_lammps(load=False) as inst:
             commands(inst, lattice_deck(dim=2, n=10, perturb=0.2, enforce2d=False))
             inst.command("velocity all create 1.0e17 4928 dist gaussian")
             inst.command("fix push all addforce 1.0e-3 0.0 5.0e-3")
@@ -145,8 +142,6 @@ def test_2d_runs_without_enforce2d(tmp_path):
             inst.command("timestep 1.0e-5")
             inst.command("run 50")
             return gather(inst, "x", 3), gather(inst, "v", 3)
-        finally:
-            inst.close()
 
     x1, v1 = state(True)
     x0, v0 = state(False)
