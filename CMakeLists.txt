@@ -36,6 +36,11 @@ endif()
 set(SPHGRID_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/USER-SPHGRID)
 set(SPHGRID_STYLE_SOURCES
   ${SPHGRID_DIR}/sphgrid_kernel.cpp
+  ${SPHGRID_DIR}/sphgrid_grid.cpp
+  ${SPHGRID_DIR}/sphgrid_columns.cpp
+  ${SPHGRID_DIR}/sphgrid_windows.cpp
+  ${SPHGRID_DIR}/sphgrid_walls.cpp
+  ${SPHGRID_DIR}/sphgrid_loops.cpp
   ${SPHGRID_DIR}/pair_sphgrid.cpp
   ${SPHGRID_DIR}/fix_sphgrid.cpp
   ${SPHGRID_DIR}/compute_sphgrid_atom.cpp)

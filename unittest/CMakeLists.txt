@@ -59,7 +59,7 @@ check_cxx_source_compiles("#ifndef __AVX512F__\n#error no AVX-512\n#endif\nint m
 unset(CMAKE_REQUIRED_FLAGS)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND SPHGRID_NATIVE AND SPHGRID_NATIVE_AVX512 AND NOT SPHGRID_SANITIZE)
   add_test(NAME vectorised COMMAND ${SPHGRID_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_vectorised.py
-    ${CMAKE_BINARY_DIR}/compile_commands.json ${SPHGRID_DIR}/pair_sphgrid.cpp)
+    ${CMAKE_BINARY_DIR}/compile_commands.json ${SPHGRID_DIR}/sphgrid_loops.cpp)
   set_tests_properties(vectorised PROPERTIES LABELS unit)
 endif()
 

@@ -3,13 +3,13 @@
 GCC drops vectorisation silently: a pointer select, a short-circuit '&&'
 or a masked gather in the loop body turns a pair loop scalar without a
 warning (96 of 160 loop variants once, the summation density loop too).
-Every pair loop runs through for_neighbors() in pair_sphgrid.cpp, whose
+Every pair loop runs through for_neighbors() in sphgrid_loops.cpp, whose
 two inner loops (the windows and the gathered blocks) carry the marker
-SPHGRID_VECTOR_LOOP. This script compiles pair_sphgrid.cpp with the build's
+SPHGRID_VECTOR_LOOP. This script compiles sphgrid_loops.cpp with the build's
 own command (compile_commands.json) and GCC's vectoriser report, and fails
 if any instantiation of a marked loop was not vectorised.
 
-    python check_vectorised.py build/compile_commands.json src/USER-SPHGRID/pair_sphgrid.cpp
+    python check_vectorised.py build/compile_commands.json src/USER-SPHGRID/sphgrid_loops.cpp
 """
 
 import json

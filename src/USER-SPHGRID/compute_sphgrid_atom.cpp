@@ -19,7 +19,8 @@
 #include "memory.h"
 #include "modify.h"
 #include "neigh_list.h"
-#include "pair_sphgrid.h"
+#include "pair.h"
+#include "sphgrid_model.h"
 #include "update.h"
 
 #include <cstring>
@@ -30,7 +31,7 @@ using namespace LAMMPS_NS;
 
 ComputeSPHGridAtom::ComputeSPHGridAtom(LAMMPS *lmp, int narg, char **arg) :
     Compute(lmp, narg, arg), need_pairs(false), nmax(0), vec(nullptr), arr(nullptr),
-    pairsum(nullptr), pair(nullptr), fix(nullptr)
+    pairsum(nullptr), pair(nullptr), model(nullptr), fix(nullptr)
 {
   if (narg < 4)
     error->all(FLERR, "Illegal compute sphgrid/atom command: name one or more of rho, drho, p, h, "
@@ -64,8 +65,10 @@ ComputeSPHGridAtom::~ComputeSPHGridAtom()
 
 void ComputeSPHGridAtom::init()
 {
-  pair = dynamic_cast<PairSPHGrid *>(force->pair_match("sphgrid", 1, 0));
-  if (!pair) error->all(FLERR, "compute sphgrid/atom needs pair_style sphgrid");
+  pair = force->pair_match("sphgrid", 1, 0);
+  int dim = 0;
+  model = pair ? (const SPHGrid::Model *) pair->extract(SPHGrid::MODEL_EXTRACT, dim) : nullptr;
+  if (!model) error->all(FLERR, "compute sphgrid/atom needs pair_style sphgrid");
   auto fixes = modify->get_fix_by_style("^sphgrid$");
   if (fixes.size() != 1) error->all(FLERR, "compute sphgrid/atom needs one fix sphgrid");
   fix = dynamic_cast<FixSPHGrid *>(fixes[0]);
@@ -123,7 +126,7 @@ void ComputeSPHGridAtom::compute_peratom()
 
 void ComputeSPHGridAtom::sum_pairs()
 {
-  const SPHGrid::Kernel &kern = pair->kernel();
+  const SPHGrid::Kernel &kern = model->kernel;
   const double kappa = kern.support();
   double **x = atom->x;
   const double *h = fix->h();

@@ -16,6 +16,9 @@ ComputeStyle(sphgrid/atom,ComputeSPHGridAtom);
 #include <vector>
 
 namespace LAMMPS_NS {
+namespace SPHGrid {
+  struct Model;
+}
 
 class ComputeSPHGridAtom : public Compute {
  public:
@@ -35,7 +38,8 @@ class ComputeSPHGridAtom : public Compute {
   double *vec;
   double **arr;
   double **pairsum;    // per local and ghost atom: neighbours, kernel sum
-  class PairSPHGrid *pair;
+  class Pair *pair;
+  const SPHGrid::Model *model;    // pair sphgrid's (Pair::extract)
   class FixSPHGrid *fix;
 
   void sum_pairs();

@@ -7,12 +7,17 @@
      d_rho   density; d_drho its rate; d_p pressure (no border communication:
              pair sphgrid sends d_rho to ghosts every step itself)
    and advances the group by kick-drift-kick (velocity Verlet; Monaghan,
-   Rep. Prog. Phys. 68 (2005) 1703, sec. 9):
-     v(t+dt/2) = v(t) + dt/2 a(t);  rho(t+dt/2) = rho(t) + dt/2 drho(t)
+   Rep. Prog. Phys. 68 (2005) 1703, sec. 9), the density advanced with the
+   positions by a whole step (the leapfrog of v and rho):
+     v(t+dt/2) = v(t) + dt/2 a(t)
      x(t+dt)   = x(t) + dt v(t+dt/2)
-     v(t+dt)   = v(t+dt/2) + dt/2 a(t+dt);  rho(t+dt) = rho(t+dt/2) + dt/2 drho(t+dt)
+     rho(t+dt) = rho(t) + dt drho/dt(x(t+dt/2), v(t+dt/2))   (advance_density(),
+                 called by pair sphgrid between its continuity and force passes)
+     v(t+dt)   = v(t+dt/2) + dt/2 a(t+dt)
    The density update uses dt itself, not dtf (which carries ftm2v): it is
-   right in every units style.
+   right in every units style. The fix reads the model (kernel, materials,
+   h limits, wall group) from pair sphgrid through Pair::extract
+   (sphgrid_model.h), not the pair's class.
 
    Time-step limits (Morris, Fox & Zhu, J. Comput. Phys. 136 (1997) 214,
    eq. 25-27; Monaghan 1992):
@@ -33,7 +38,9 @@
 #include "neighbor.h"
 #include "output.h"
 #include "pair.h"
-#include "pair_sphgrid.h"
+#include "sphgrid_checks.h"
+#include "sphgrid_model.h"
+#include "sphgrid_terms.h"
 #include "update.h"
 
 #include <cmath>
@@ -42,13 +49,14 @@
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
+using namespace SPHGrid;
 
 static constexpr double BIG = 1.0e300;
 
 /* ---------------------------------------------------------------------- */
 
 FixSPHGrid::FixSPHGrid(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), id_h(nullptr), id_state(nullptr), pair(nullptr)
+    Fix(lmp, narg, arg), id_h(nullptr), id_state(nullptr), model(nullptr)
 {
   time_integrate = 1;
   vector_flag = 1;
@@ -207,8 +215,10 @@ int FixSPHGrid::setmask()
 void FixSPHGrid::init()
 {
   find_state();
-  pair = dynamic_cast<PairSPHGrid *>(force->pair_match("sphgrid", 1, 0));
-  if (!pair)
+  Pair *pair = force->pair_match("sphgrid", 1, 0);
+  int dim = 0;
+  model = pair ? (const Model *) pair->extract(MODEL_EXTRACT, dim) : nullptr;
+  if (!model)
     error->all(FLERR, "fix sphgrid needs pair_style sphgrid, which computes the SPH forces and "
                       "density rate");
   if (utils::strmatch(update->integrate_style, "^respa"))
@@ -222,7 +232,7 @@ void FixSPHGrid::init()
    its cut-off from h_max
 ------------------------------------------------------------------------- */
 
-void FixSPHGrid::init_state(PairSPHGrid *p)
+void FixSPHGrid::init_state(const Model &m)
 {
   find_state();
   double *hh = h(), *r = rho();
@@ -239,13 +249,13 @@ void FixSPHGrid::init_state(PairSPHGrid *p)
       bad_h++;
       if (!first_bad) first_bad = atom->tag[i];
     }
-    if (r[i] == 0.0) r[i] = p->material(type[i]).rho0;
+    if (r[i] == 0.0) r[i] = m.material[type[i]].rho0;
     if (!(r[i] > 0.0)) bad_rho++;
     // a continuity start already beyond densitylimit would throw particles out of
     // the box in the first drift, before the first check (summation computes rho)
-    else if (p->continuity() && check_every && fabs(r[i] / p->material(type[i]).rho0 - 1.0) > density_limit)
+    else if (m.continuity() && check_every && fabs(r[i] / m.material[type[i]].rho0 - 1.0) > density_limit)
       far_rho++;
-    if (!p->continuity()) drho()[i] = 0.0;    // not used by summation density
+    if (!m.continuity()) drho()[i] = 0.0;    // not used by summation density
   }
   bigint all[4], local[4] = {nlocal_unset, bad_h, bad_rho, far_rho};
   MPI_Allreduce(local, all, 4, MPI_LMP_BIGINT, MPI_SUM, world);
@@ -336,64 +346,6 @@ void FixSPHGrid::final_integrate()
   }
 }
 
-/* ----------------------------------------------------------------------
-   the checks of fix sphgrid on one atom, a bit per failed check, branch-free
-------------------------------------------------------------------------- */
-
-// (a plain struct of pointers and numbers, which the loops copy: the
-// members of a struct behind a pointer would be reloaded after each store
-// to a double, which keeps the loop scalar)
-struct FixSPHGrid::StateCheck {
-  enum { NONFINITE, DENSITY, HGROWN, INWALL, NCHECK };
-  const double *x, *v, *rho, *h;
-  const int *mask, *type;
-  int groupbit, wallbit;
-  // the wall colour of atom i is colour[colour_stride * i] (no walls: a 0)
-  const double *colour;
-  int colour_stride;
-  double hmax, density_limit;
-  int uniform;
-  const double *hmax_t, *rho0inv_t;    // per type, in tables
-  static constexpr double no_colour = 0.0;
-
-  StateCheck() = default;
-  StateCheck(FixSPHGrid *f, std::vector<double> &tables) :
-      x(f->atom->nlocal ? &f->atom->x[0][0] : nullptr), v(f->atom->nlocal ? &f->atom->v[0][0] : nullptr),
-      rho(f->rho()), h(f->h()), mask(f->atom->mask), type(f->atom->type), groupbit(f->groupbit),
-      wallbit(f->pair->wall_groupbit()), colour(f->pair->wall_colours(colour_stride)),
-      hmax(f->pair->hmax()), density_limit(f->density_limit), uniform(f->pair->uniform_h())
-  {
-    if (!colour) {
-      colour = &no_colour;
-      colour_stride = 0;
-    }
-    const int ntypes = f->atom->ntypes;
-    tables.assign(2 * (ntypes + 1), 1.0);
-    for (int t = 1; t <= ntypes; t++) {
-      tables[t] = f->pair->hmax_type(t);
-      tables[ntypes + 1 + t] = 1.0 / f->pair->material(t).rho0;
-    }
-    hmax_t = tables.data();
-    rho0inv_t = tables.data() + ntypes + 1;
-  }
-  // (branch-free and without calls, so that the loops around it vectorise)
-  int operator()(int i) const
-  {
-    const double hi = h[i];
-    const int t = type[i];
-    const int in = (mask[i] & groupbit) != 0;
-    const double *xi = x + 3 * i, *vi = v + 3 * i;
-    const double s = xi[0] + xi[1] + xi[2] + vi[0] + vi[1] + vi[2] + rho[i];
-    const int nonfinite = !(s - s == 0.0);    // (s - s is 0 for a finite s, NaN for inf or NaN)
-    const int hgrown = (hi > hmax_t[t]) | !(hi > 0.0) | (uniform & (hi != hmax));
-    const int inwall = (wallbit != 0) & ((mask[i] & wallbit) == 0) &
-        (colour[colour_stride * i] > PairSPHGrid::WALL_INSIDE);
-    const int density = !nonfinite & (fabs(rho[i] * rho0inv_t[t] - 1.0) > density_limit);
-    return (hgrown << HGROWN) | ((in & inwall) << INWALL) | ((in & nonfinite) << NONFINITE) |
-        ((in & density) << DENSITY);
-  }
-};
-
 bool FixSPHGrid::check_due() const
 {
   return check_every && update->ntimestep % check_every == 0;
@@ -410,16 +362,20 @@ int FixSPHGrid::half_step(bool drift, bool check)
 {
   if (atom->nlocal == 0) return 0;
   std::vector<double> tables;
-  const StateCheck c = check ? StateCheck(this, tables) : StateCheck{};
-  const bool d2 = domain->dimension == 2;
-  if (atom->rmass) {
-    if (drift) return d2 ? half_step<2, true, false, true>(c) : half_step<3, true, false, true>(c);
-    if (check) return d2 ? half_step<2, false, true, true>(c) : half_step<3, false, true, true>(c);
-    return d2 ? half_step<2, false, false, true>(c) : half_step<3, false, false, true>(c);
-  }
-  if (drift) return d2 ? half_step<2, true, false, false>(c) : half_step<3, true, false, false>(c);
-  if (check) return d2 ? half_step<2, false, true, false>(c) : half_step<3, false, true, false>(c);
-  return d2 ? half_step<2, false, false, false>(c) : half_step<3, false, false, false>(c);
+  const StateCheck c = check ? state_check(tables) : StateCheck{};
+  // (a drift step checks nothing: the checks come with the last kick)
+  const int bits = (domain->dimension == 3) | (drift ? 2 : 0) | (check && !drift ? 4 : 0) | (atom->rmass ? 8 : 0);
+  int bad = 0;
+  dispatch_bits<16>(bits, [&](auto b) {
+    constexpr int B = decltype(b)::value;
+    bad = half_step<(B & 1) ? 3 : 2, (B & 2) != 0, (B & 4) != 0, (B & 8) != 0>(c);
+  });
+  return bad;
+}
+
+StateCheck FixSPHGrid::state_check(std::vector<double> &tables) const
+{
+  return StateCheck(atom, rho(), h(), groupbit, density_limit, *model, tables);
 }
 
 // (failed by value: see StateCheck)
@@ -484,7 +440,7 @@ void FixSPHGrid::check_state()
   int bad = 0;
   if (atom->nlocal) {
     std::vector<double> tables;
-    const StateCheck failed(this, tables);
+    const StateCheck failed = state_check(tables);
     for (int i = 0; i < atom->nlocal; i++) bad |= failed(i);
   }
   report_state(bad);
@@ -499,15 +455,7 @@ void FixSPHGrid::report_state(int bad)
   // the common case is bad == 0; else a second pass finds which, and for which atom
   if (bad) {
     std::vector<double> tables;
-    const StateCheck failed(this, tables);
-    for (int i = 0; i < atom->nlocal; i++) {
-      const int f = failed(i);
-      for (int c = 0; c < SC::NCHECK; c++)
-        if (f & (1 << c)) {
-          local[c] = 1;
-          who[c] = atom->tag[i];
-        }
-    }
+    state_check(tables).find(atom->nlocal, atom->tag, local, who);
   }
   int any[SC::NCHECK];
   MPI_Allreduce(local, any, SC::NCHECK, MPI_INT, MPI_MAX, world);
@@ -515,7 +463,7 @@ void FixSPHGrid::report_state(int bad)
 
   tagint first[SC::NCHECK];
   MPI_Allreduce(who, first, SC::NCHECK, MPI_LMP_TAGINT, MPI_MAX, world);
-  const double hmax = pair->hmax();
+  const double hmax = model->h_max;
   const auto &lim = limits();
   if (any[SC::HGROWN])
     error->all(FLERR,
@@ -530,7 +478,7 @@ void FixSPHGrid::report_state(int bad)
                "wall particles): it went through the wall. Time step {:.6g}; limits cfl {:.6g}, "
                "viscous {:.6g}, force {:.6g} (Morris et al. 1997): lower the timestep or use adaptive "
                "yes, raise c0, or make the wall thicker than the support",
-               update->ntimestep, first[SC::INWALL], 100.0 * PairSPHGrid::WALL_INSIDE, update->dt, lim.cfl,
+               update->ntimestep, first[SC::INWALL], 100.0 * Model::WALL_INSIDE, update->dt, lim.cfl,
                lim.viscous, lim.force);
   if (any[SC::NONFINITE])
     error->all(FLERR,
@@ -563,7 +511,7 @@ FixSPHGrid::Limits FixSPHGrid::limits()
   double lim[3] = {BIG, BIG, BIG};
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const SPHGrid::Material &m = pair->material(type[i]);
+    const Material &m = model->material[type[i]];
     const double hi = hh[i];
     const double vmag = sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     const double rhoi = r[i] > 0.0 ? r[i] : m.rho0;    // a broken state still gets limits

@@ -16,9 +16,14 @@ FixStyle(sphgrid,FixSPHGrid);
 
 #include "fix.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
-class PairSPHGrid;
+namespace SPHGrid {
+  struct Model;
+  struct StateCheck;
+}    // namespace SPHGrid
 
 class FixSPHGrid : public Fix {
  public:
@@ -36,7 +41,7 @@ class FixSPHGrid : public Fix {
 
   // called by pair sphgrid before it sizes its cut-off: give h and rho to
   // atoms that have none yet, and check that every h is positive
-  void init_state(PairSPHGrid *);
+  void init_state(const SPHGrid::Model &);
   // continuity density: rho += dt drho, between pair sphgrid's rate and force passes
   void advance_density();
 
@@ -63,19 +68,19 @@ class FixSPHGrid : public Fix {
   double dtv, dtf;
   char *id_h, *id_state;
   int index_rho, index_drho, index_p, index_h;
-  PairSPHGrid *pair;
+  const SPHGrid::Model *model;    // pair sphgrid's (Pair::extract)
   Limits last;
   bigint laststep;
   bool first_step_checked;
   bigint density_step;    // the step whose density advance is due, or -1
   bigint checked_step;    // the last step whose state final_integrate() checked
-  struct StateCheck;
 
   void warn_if_above_limits(const char *);
 
   void find_state();
   int half_step(bool drift, bool check);
-  template <int DIM, bool DRIFT, bool CHECK, bool RMASS> int half_step(StateCheck);
+  template <int DIM, bool DRIFT, bool CHECK, bool RMASS> int half_step(SPHGrid::StateCheck);
+  SPHGrid::StateCheck state_check(std::vector<double> &tables) const;
   bool check_due() const;
   void check_state();
   void report_state(int bad);

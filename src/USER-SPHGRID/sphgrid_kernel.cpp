@@ -6,24 +6,6 @@
 
 using namespace LAMMPS_NS::SPHGrid;
 
-namespace {
-struct ValueFn {
-  double r, h, result;
-  template <int DIM, class S> void operator()() { result = KernelEval<DIM, S>::w(r, 1.0 / h); }
-};
-struct GradFn {
-  double r, h, result;
-  template <int DIM, class S> void operator()()
-  {
-    result = KernelEval<DIM, S>::gradient_factor(r, 1.0 / h);
-  }
-};
-struct SupportFn {
-  double result;
-  template <int DIM, class S> void operator()() { result = S::kappa; }
-};
-}    // namespace
-
 bool Kernel::parse(const std::string &word, Type &t)
 {
   for (int i = 0; i < NTYPES; ++i)
@@ -57,21 +39,23 @@ std::string Kernel::names()
 
 double Kernel::support() const
 {
-  SupportFn fn{0.0};
-  dispatch(fn);
-  return fn.result;
+  double kappa = 0.0;
+  dispatch([&](auto, auto shape) { kappa = decltype(shape)::kappa; });
+  return kappa;
 }
 
 double Kernel::value(double r, double h) const
 {
-  ValueFn fn{r, h, 0.0};
-  dispatch(fn);
-  return fn.result;
+  double w = 0.0;
+  dispatch([&](auto dim, auto shape) { w = KernelEval<decltype(dim)::value, decltype(shape)>::w(r, 1.0 / h); });
+  return w;
 }
 
 double Kernel::gradient_factor(double r, double h) const
 {
-  GradFn fn{r, h, 0.0};
-  dispatch(fn);
-  return fn.result;
+  double g = 0.0;
+  dispatch([&](auto dim, auto shape) {
+    g = KernelEval<decltype(dim)::value, decltype(shape)>::gradient_factor(r, 1.0 / h);
+  });
+  return g;
 }

@@ -22,6 +22,7 @@
 #define LMP_SPHGRID_KERNEL_H
 
 #include <string>
+#include <type_traits>
 
 namespace LAMMPS_NS {
 namespace SPHGrid {
@@ -166,7 +167,9 @@ namespace SPHGrid {
     double value(double r, double h) const;
     double gradient_factor(double r, double h) const;
 
-    // Call fn.template operator()<DIM, SHAPE>() for this kernel's shape and dimension.
+    // Call fn(std::integral_constant<int, DIM>{}, SHAPE{}) for this kernel's
+    // dimension and shape (a generic lambda takes them as auto dim, auto shape:
+    // decltype(dim)::value, decltype(shape))
     template <class FN> void dispatch(FN &&fn) const
     {
       if (dim == 2) dispatch_dim<2>(fn);
@@ -179,11 +182,12 @@ namespace SPHGrid {
    private:
     template <int DIM, class FN> void dispatch_dim(FN &fn) const
     {
+      const std::integral_constant<int, DIM> d;
       switch (type) {
-        case CUBIC: fn.template operator()<DIM, CubicSpline>(); break;
-        case QUINTIC: fn.template operator()<DIM, QuinticSpline>(); break;
-        case WENDLAND_C2: fn.template operator()<DIM, WendlandC2>(); break;
-        default: fn.template operator()<DIM, WendlandC4>(); break;
+        case CUBIC: fn(d, CubicSpline{}); break;
+        case QUINTIC: fn(d, QuinticSpline{}); break;
+        case WENDLAND_C2: fn(d, WendlandC2{}); break;
+        default: fn(d, WendlandC4{}); break;
       }
     }
   };

@@ -59,9 +59,12 @@ namespace SPHGrid {
     }
     template <int G> static inline double whole_power(double x) { return power_step<G>(1.0, x); }
 
+    // the Tait law from (rho/rho0)^gamma: the one place it is written (the
+    // vector loop of the Tait columns calls it too)
+    static inline double tait(double B, double power, double pb) { return B * (power - 1.0) + pb; }
     double pressure(double rho) const
     {
-      if (eos == TAIT) return B * (gamma_power(rho / rho0) - 1.0) + pb;
+      if (eos == TAIT) return tait(B, gamma_power(rho / rho0), pb);
       return B * (rho - rho0) + pb;
     }
     double sound_speed(double rho) const

@@ -1,0 +1,132 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   USER-SPHGRID: the per-particle columns of the pair loops.
+
+   What the pair loops read of each local and ghost particle, refreshed
+   every step, so that a loop does no division, pow or type lookup for it:
+   one column per quantity, col[c][j] for j < nmax + LANES, so that the
+   LANES consecutive particles of a neighbour window load as one vector per
+   quantity. The j side of the force loop reads the mass-weighted columns
+   (m p / rho^2, m / rho, m mu / rho), which saves it multiplications per
+   pair. The last three columns are the pair loops' own sums, added to
+   LAMMPS's arrays after a loop and left zero. The padding past nall is
+   zero. Only the columns a deck needs have storage (used_set()); the others
+   point to one shared column of zeros that nothing writes.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_SPHGRID_COLUMNS_H
+#define LMP_SPHGRID_COLUMNS_H
+
+#include "pointers.h"
+#include "sphgrid_model.h"
+#include "sphgrid_simd.h"
+
+namespace LAMMPS_NS {
+namespace SPHGrid {
+
+  class Columns : protected Pointers {
+   public:
+    enum Column {
+      CX, CY, CZ,        // position
+      CXM, CYM, CZM,     // position at the step's midpoint, x - dt/2 v (the continuity rate)
+      CVX, CVY, CVZ,     // velocity
+      CM,                // mass
+      CPRHO2,            // p / rho^2
+      CRHOINV,           // 1 / rho
+      CMPRHO2,           // m p / rho^2
+      CMRHOINV,          // m / rho
+      CMMURHO,           // m mu / rho
+      CMU,               // dynamic viscosity
+      CH,                // smoothing length
+      CC,                // sound speed (artificial viscosity only)
+      CVVX, CVVY, CVVZ,  // velocity in the viscous term (walls only; Adami no-slip walls: extrapolated)
+      CWALL,             // 1 for a particle of the wall group, else 0 (walls only)
+      CSUM0, CSUM1, CSUM2,
+      NCOLUMNS
+    };
+    static_assert(NCOLUMNS <= 31, "a column set holds a bit per column");
+
+    // particle i of a pair loop, loaded once per i
+    struct Particle {
+      double x[2], v[2];    // x and y of position and velocity
+      double m, prho2, rhoinv, mu, z, vz, h, c;
+      double xm[2], zm;     // midpoint position (the continuity rate)
+      double vv[3];
+      double wall;
+    };
+
+    double *col[NCOLUMNS];
+
+    Columns(class LAMMPS *lmp);
+    ~Columns() override;
+    // the columns a deck needs: a bit per column
+    static int used_set(bool artificial, bool walls, int dim);
+    // storage for n particles (and LANES of padding) of the columns in
+    // used; true where the columns were (re)allocated
+    bool grow(int n, int used);
+    bool allocated() const { return colstore != nullptr; }
+    int capacity() const { return nmax; }
+
+    // the positions, velocities and midpoints x - dt/2 v of n particles; with
+    // x0 (the positions at the last prune: x0[k * x0_len + i], and h there
+    // after the dim position columns when h varies), the drift since then
+    // (sphgrid_windows.cpp), else 0
+    double fill_motion(int n, const double *h, const double *x0, bigint x0_len, bool variable_h,
+                       double kappa);
+    // mass, viscosity and h
+    void fill_constants(int n, const double *h, const Model &);
+    // with walls: the viscous velocity (v, until Walls sets the no-slip wall
+    // particles') and the wall flag
+    void fill_walls(int n, int wallbit);
+    // zeros in the LANES past the last particle
+    void pad(int n);
+
+    // From the densities (and with eos, the pressures from them; else the
+    // pressures given): 1/rho, p/rho^2, the j side of the force loop, m p/rho^2,
+    // m/rho and m mu/rho, and with artificial viscosity the sound speed, of
+    // particles from .. to - 1, in one pass; with one_mass the force loop
+    // reads no mass-weighted columns.
+    void density_columns(int from, int to, bool eos, const Model &, const double *rho, double *p,
+                         bool artificial, bool one_mass);
+
+    SPHGRID_INLINE Particle particle(int i) const
+    {
+      Particle q;
+      q.x[0] = col[CX][i];
+      q.x[1] = col[CY][i];
+      q.z = col[CZ][i];
+      q.v[0] = col[CVX][i];
+      q.v[1] = col[CVY][i];
+      q.vz = col[CVZ][i];
+      q.m = col[CM][i];
+      q.prho2 = col[CPRHO2][i];
+      q.rhoinv = col[CRHOINV][i];
+      q.mu = col[CMU][i];
+      q.h = col[CH][i];
+      q.c = col[CC][i];
+      q.xm[0] = col[CXM][i];
+      q.xm[1] = col[CYM][i];
+      q.zm = col[CZM][i];
+      q.vv[0] = col[CVVX][i];
+      q.vv[1] = col[CVVY][i];
+      q.vv[2] = col[CVVZ][i];
+      q.wall = col[CWALL][i];
+      return q;
+    }
+
+    double memory_usage() const;
+
+   private:
+    double *colstore;    // the storage of the used columns, then the zero column
+    int columns_set;     // bit c: column c has storage
+    int nmax;
+    template <int DIM, bool DRIFT>
+    double motion(int n, const double *h, const double *x0, bigint x0_len, const double *h0,
+                       double kappa);
+    template <int G, bool MASS>
+    void tait_columns(int from, int to, const Material &, const double *rho, double *p);
+  };
+
+}    // namespace SPHGrid
+}    // namespace LAMMPS_NS
+
+#endif

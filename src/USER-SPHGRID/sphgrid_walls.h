@@ -1,0 +1,87 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   USER-SPHGRID: the generalized wall boundary of Adami, Hu & Adams,
+   J. Comput. Phys. 231 (2012) 7057.
+
+   Per wall particle, the sums over its fluid neighbours give its pressure
+   (eq. 27), its density from the inverted equation of state (eq. 28) and,
+   for no-slip walls, the velocity the viscous term sees (eq. 22-23:
+   2 v_w - sum_f v_f W_wf / sum_f W_wf). Per fluid particle the same pass
+   sums the wall colour
+     c_w = sum_w (m_w / rho0_w) W_fw,
+   the wall's volume fraction within its kernel (Shepard): at most 1/2 at a
+   flat wall, 3/4 at a right-angled corner in 2d and 7/8 in 3d; above
+   Model::WALL_INSIDE the particle lies inside the wall (fix sphgrid checks it).
+
+   pair sphgrid owns the communication: sums() is followed by a reverse
+   communication of NSUM values (with newton on), state() by a forward one
+   of NSTATE values (pack_sums() ... unpack_state()).
+------------------------------------------------------------------------- */
+
+#ifndef LMP_SPHGRID_WALLS_H
+#define LMP_SPHGRID_WALLS_H
+
+#include "pointers.h"
+#include "sphgrid_columns.h"
+#include "sphgrid_model.h"
+
+#include <string>
+
+namespace LAMMPS_NS {
+class NeighList;
+
+namespace SPHGrid {
+
+  class Walls : protected Pointers {
+   public:
+    enum Mode { NONE, NOSLIP, FREESLIP };
+    // per wall particle: W, p W, rho r W (3), v W (3); per fluid particle [0]: its colour
+    static constexpr int NSUM = 8;
+    // what a ghost wall particle needs: rho, p, the viscous velocity (3)
+    static constexpr int NSTATE = 5;
+
+    struct Settings {
+      int mode = NONE;
+      std::string group;
+      double accel[3] = {0.0, 0.0, 0.0};    // the body acceleration g of eq. 27
+    };
+
+    Walls(class LAMMPS *lmp);
+    ~Walls() override;
+    void set(const Settings &s) { settings = s; }
+    bool on() const { return settings.mode != NONE; }
+    bool freeslip() const { return settings.mode == FREESLIP; }
+    int groupbit() const { return bit; }
+    // find the wall group; warn about wall particles that fix sphgrid integrates
+    void init(int fluid_groupbit);
+    bool allocated() const { return sum != nullptr; }
+    void grow(int nmax);
+    // the colours of the fluid particles, colour[stride * i]
+    const double *colours(int &stride) const;
+
+    // the sums of the wall-fluid pairs of the list (before the reverse communication)
+    void sums(const Model &, NeighList *, const double *rho, const double *p, const double *h);
+    // the wall particles' pressure, density and viscous velocity (before the forward communication)
+    void state(const Model &, double *rho, double *p);
+    // the wall particles' columns from that state
+    void columns(Columns &, const Model &, const double *rho, double *p, bool artificial, bool one_mass);
+
+    int pack_sums(int first, int n, double *buf) const;
+    void unpack_sums(int n, const int *list, const double *buf);
+    int pack_state(int n, const int *list, const double *rho, const double *p, double *buf) const;
+    void unpack_state(int first, int n, double *rho, double *p, const double *buf);
+    double memory_usage() const;
+
+   private:
+    Settings settings;
+    int group, bit;
+    double **sum;      // NSUM per particle
+    double **vwall;    // wall velocity seen by the viscous term
+    int nmax;
+    template <int DIM, class SHAPE>
+    void sum_pairs(const Model &, NeighList *, const double *rho, const double *p, const double *h);
+  };
+
+}    // namespace SPHGrid
+}    // namespace LAMMPS_NS
+
+#endif
