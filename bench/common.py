@@ -1,8 +1,11 @@
-"""Shared pieces of the benchmarks: paths, running lmp, LAMMPS's timer breakdown.
+"""Shared pieces of the benchmarks: paths, running lmp, what its output says,
+which build on which machine a result came from, saving results.
 
-Every benchmark alternates its variants within each round (these machines
-are noisy) and reports medians; results go to bench/results/ as JSON,
-Markdown and PNG.
+lmp runs through sphgrid.runner and its output is read by sphgrid.logs (the
+package in python/, installed in .venv). Every benchmark alternates its
+variants within each round (these machines are noisy) and reports medians;
+results go to bench/results/ as JSON, Markdown and PNG, and every JSON
+records where it came from (provenance()).
 """
 
 import json
@@ -15,101 +18,93 @@ from pathlib import Path
 
 import numpy as np
 
+from sphgrid import logs, runner
+
 HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
 RESULTS = HERE / "results"
+# MPI may run as root here (also said on mpirun's command line)
+MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
 
 
 def env():
-    e = {}
-    for line in (HERE.parent / "build" / "sphgrid.env").read_text().splitlines():
-        k, v = line.split("=", 1)
-        e[k] = v
-    return e
+    """The paths of build/sphgrid.env (SPHGRID_LMP, SPHGRID_PLUGIN, ...)."""
+    return runner.read_env()
+
+
+def lmp_command(deck, variables, np_=1, **options):
+    """The lmp command line of a benchmark run: the plugin's path as variable `plugin`, then
+    `variables`; several ranks bound to a core each unless they outnumber the cores."""
+    e = env()
+    bind = None
+    if np_ > 1:
+        bind = "core" if np_ <= (os.cpu_count() or 1) else "none"    # oversubscribed ranks cannot have a core each
+    return runner.command(deck, {"plugin": e["SPHGRID_PLUGIN"], **variables}, lmp=e["SPHGRID_LMP"], np_=np_,
+                          bind=bind, mpiexec="mpirun", **options)
+
+
+def start_lmp(deck, variables, np_=1, cwd=None, timeout=3600):
+    """Start lmp on a deck (sphgrid.runner.Launch: finish() waits for it)."""
+    cwd = Path(cwd or RESULTS / "tmp")
+    return runner.start(lmp_command(deck, variables, np_), cwd, MPI_ENV, timeout)
+
+
+def finish(launch, what):
+    """The Result of a started run (sphgrid.runner.Result), checked: RuntimeError with the end
+    of its output if it failed."""
+    return launch.finish().check(f"lmp on {what}")
+
+
+def run(deck, variables, np_=1, cwd=None, timeout=3600):
+    """Run lmp on a deck: its sphgrid.runner.Result (output, wall_time, max_rss), checked."""
+    return finish(start_lmp(deck, variables, np_, cwd, timeout), f"{deck} {variables}")
 
 
 def run_lmp(deck, variables, np_=1, cwd=None, timeout=3600):
-    """Run lmp on a deck; returns the parsed timings of its last run."""
-    e = env()
-    cwd = Path(cwd or RESULTS / "tmp")
-    cwd.mkdir(parents=True, exist_ok=True)
-    variables = {"plugin": e["SPHGRID_PLUGIN"], **variables}
-    cmd = [e["SPHGRID_LMP"], "-in", str(deck), "-log", "none", "-nocite"]
-    for k, v in variables.items():
-        cmd += ["-var", k, str(v)]
-    if np_ > 1:
-        bind = "core" if np_ <= (os.cpu_count() or 1) else "none"    # oversubscribed ranks cannot have a core each
-        cmd = ["mpirun", "-np", str(np_), "--allow-run-as-root", "--oversubscribe", "--bind-to", bind] + cmd
-    t0 = time.time()
-    p = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=timeout,
-                       env=dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
-                                OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1"))
-    if p.returncode != 0:
-        raise RuntimeError(f"lmp failed on {deck} {variables}:\n{p.stdout[-3000:]}")
-    out = p.stdout
-    r = parse(out)
-    r["wall"] = time.time() - t0
-    r["thermo"] = thermo(out)
-    return r
+    """Run lmp on a deck; returns the parsed timings of its last run (parse()), its wall
+    clock ("wall") and every thermo row ("thermo")."""
+    r = run(deck, variables, np_, cwd, timeout)
+    out = parse(r.output)
+    out.update(wall=r.wall_time, thermo=thermo(r.output))
+    return out
 
 
 def thermo(out):
     """The thermo rows of every run of a log: a list of dicts, column -> value."""
-    rows, header = [], None
-    for line in out.splitlines():
-        w = line.split()
-        if w and w[0] == "Step":
-            header = w
-        elif header and line.startswith("Loop time"):
-            header = None
-        elif header and len(w) == len(header):
-            try:
-                rows.append(dict(zip(header, (float(x) for x in w))))
-            except ValueError:
-                pass
-    return rows
+    return logs.thermo_rows(out)
 
 
 def parse(out):
-    tail = out[out.rfind("Loop time of"):]
-    m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", tail)
-    r = {"loop": float(m.group(1)), "procs": int(m.group(2)), "steps": int(m.group(3)), "atoms": int(m.group(4))}
-    for sec in ("Pair", "Neigh", "Comm", "Modify", "Output", "Other"):
-        mm = re.search(rf"^{sec}\s*\|\s*([0-9.eE+-]+)\s*\|\s*([0-9.eE+-]+)\s*\|\s*([0-9.eE+-]+)", tail, re.M)
-        if mm:
-            r[sec.lower()] = float(mm.group(2))    # average over ranks
-        elif sec == "Other":
-            mm = re.search(r"^Other\s*\|\s*\|\s*([0-9.eE+-]+)", tail, re.M)
-            r["other"] = float(mm.group(1)) if mm else 0.0
-    mm = re.search(r"Per MPI rank memory allocation \(min/avg/max\) = ([0-9.]+) \| ([0-9.]+) \| ([0-9.]+) Mbytes",
-                   out)
-    if mm:
-        r["mem_mb_max"] = float(mm.group(3))
-    mm = re.search(r"Total # of neighbors = (\d+)", tail)
-    if mm:
-        r["neighbors"] = int(mm.group(1))
-    # pair sphgrid's set-up line: how its lists fell into windows (the first run's)
-    mm = re.search(r"pair sphgrid: ([0-9.]+) list candidates per particle, (\d+) % of them in ([0-9.]+) windows "
-                   r"of (\d+) consecutive particles, the rest in ([0-9.]+) gathered blocks", out)
-    if mm:
-        r.update(windows=float(mm.group(3)), in_windows=float(mm.group(2)) / 100.0, lanes=int(mm.group(4)),
-                 blocks=float(mm.group(5)))
-    # its pruned windows (pair_style sphgrid prune) at set-up, and the prunes of the run
-    mm = re.search(r"pair sphgrid: pruned to the support \+ ([0-9.eE+-]+): ([0-9.]+) candidates per particle in "
-                   r"([0-9.]+) windows and ([0-9.]+) gathered blocks, (\d+) lanes per particle \((\d+) without", out)
-    if mm:
-        r.update(prune_margin=float(mm.group(1)), pruned_candidates=float(mm.group(2)),
-                 pruned_windows=float(mm.group(3)), pruned_blocks=float(mm.group(4)),
-                 pruned_lanes=int(mm.group(5)), unpruned_lanes=int(mm.group(6)))
-    mm = re.search(r"pair sphgrid: ([0-9.]+) prunes and ([0-9.]+) list builds per rank in (\d+) steps", tail)
-    if mm:
-        r.update(prunes=float(mm.group(1)), list_builds=float(mm.group(2)))
-    mm = re.search(r"Neighbor list builds = (\d+)", tail)
-    if mm:
-        r["builds"] = int(mm.group(1))
-    mm = re.findall(r"Nlocal:\s+([0-9.]+) ave\s+([0-9.]+) max\s+([0-9.]+) min", tail)
-    if mm:
-        ave, mx, mn = (float(v) for v in mm[-1])
-        r["imbalance"] = mx / ave if ave > 0 else None
+    """The timings of the last run of an lmp output: "loop", "procs", "steps", "atoms", the
+    average over ranks of each section of LAMMPS's timer ("pair", "neigh", "comm", "modify",
+    "output", "other"), "mem_mb_max" (the first run's memory estimate, max over ranks),
+    "neighbors" and "builds" (list builds), "imbalance" (max / ave of the atoms per rank), and
+    pair sphgrid's statistics (sphgrid.logs.pair_statistics: windows, prunes, ...)."""
+    loops = logs.loop_times(out)
+    if not loops:
+        raise RuntimeError(f"no 'Loop time' in the lmp output: the run did not finish\n{out[-3000:]}")
+    tail = logs.last_summary(out)
+    r = {"loop": loops[-1]["loop_time"], "procs": loops[-1]["ranks"], "steps": loops[-1]["steps"],
+         "atoms": loops[-1]["atoms"]}
+    timer = logs.timer_breakdown(tail)
+    for sec in ("pair", "neigh", "comm", "modify", "output"):
+        if sec in timer:
+            r[sec] = timer[sec]["avg"]
+    r["other"] = timer["other"]["avg"] if "other" in timer else 0.0
+    mem = logs.memory_mb(out)
+    if mem:
+        r["mem_mb_max"] = mem[0][2]
+    nb = logs.neighbor_totals(tail)
+    if "neighbors" in nb:
+        r["neighbors"] = nb["neighbors"]
+    setup, last = logs.pair_statistics(out), logs.pair_statistics(tail)
+    r.update({k: v for k, v in setup.items() if k not in ("candidates", "prunes", "list_builds", "prune_steps")})
+    r.update({k: last[k] for k in ("prunes", "list_builds") if k in last})     # the prunes of the last run
+    if "builds" in nb:
+        r["builds"] = nb["builds"]
+    n = logs.nlocal(tail)
+    if n:
+        r["imbalance"] = n["max"] / n["ave"] if n["ave"] > 0 else None
     return r
 
 
@@ -128,9 +123,101 @@ def median(results, key):
     return float(np.median([r[key] for r in results]))
 
 
+# -march values with AVX-512 (F) or at most AVX2; the rest are looked up in the compiler's macros
+_MARCH_ISA = {"x86-64-v4": "avx512", "x86-64-v3": "avx2", "x86-64-v2": "sse4.2", "x86-64": "sse2"}
+
+
+def isa_of(flags, cpu_flags=()):
+    """The widest x86 vector ISA a compile for these flags may use: "avx512" (AVX-512 F),
+    "avx2", "avx", "sse4.2" or "sse2"; -march=native is the CPU's own (cpu_flags, the
+    flags line of /proc/cpuinfo). Other -march names: the ISA from their name when it says
+    (…avx512…), else "unknown (-march=NAME)"."""
+    march = [f.split("=", 1)[1] for f in flags if f.startswith("-march=")]
+    m = {f[2:] for f in flags if f.startswith("-m") and not f.startswith(("-march", "-mtune"))}
+    if march and march[-1] == "native":
+        have = set(cpu_flags)
+    elif march and march[-1] in _MARCH_ISA:
+        have = {"avx512": {"avx512f", "avx2", "avx"}, "avx2": {"avx2", "avx"}, "sse4.2": {"sse4_2"},
+                "sse2": set()}[_MARCH_ISA[march[-1]]]
+    elif march:
+        if "avx512" in march[-1]:
+            return "avx512"
+        return f"unknown (-march={march[-1]})"
+    else:
+        have = set()
+    have |= {f.replace(".", "_") for f in m}
+    for isa, flag in (("avx512", "avx512f"), ("avx2", "avx2"), ("avx", "avx"), ("sse4.2", "sse4_2")):
+        if flag in have:
+            return isa
+    return "sse2" if platform.machine() in ("x86_64", "AMD64") else platform.machine()
+
+
+def _cpu():
+    """(model name, flags) of the first CPU in /proc/cpuinfo."""
+    model, flags = None, []
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() == "model name" and model is None:
+                model = value.strip()
+            elif key.strip() == "flags" and not flags:
+                flags = value.split()
+    except OSError:
+        pass
+    return model or platform.processor() or platform.machine(), flags
+
+
+def _plugin_compile(build):
+    """(compiler, flags) of the plugin's sources in build/compile_commands.json (the
+    options of the command that compiles src/USER-SPHGRID/pair_sphgrid.cpp, or of the
+    first source of the package), or (None, [])."""
+    try:
+        entries = json.loads((build / "compile_commands.json").read_text())
+    except (OSError, ValueError):
+        return None, []
+    mine = [e for e in entries if "/src/USER-SPHGRID/" in e.get("file", "")]
+    mine.sort(key=lambda e: not e["file"].endswith("/pair_sphgrid.cpp"))
+    if not mine:
+        return None, []
+    words = mine[0].get("arguments") or mine[0]["command"].split()
+    flags = [w for w in words[1:] if re.match(r"-(O|g|m|f|std=|D ?NDEBUG)", w)]
+    return words[0], flags
+
+
+def _git(*args):
+    try:
+        return subprocess.run(["git", *args], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                              text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+
+
+def provenance(build=None):
+    """Where a result comes from: the git commit of the work tree (and whether it had
+    uncommitted changes), the CPU model (/proc/cpuinfo) and core count, the vector ISA the
+    plugin was built for (isa_of() on its compile flags and the CPU's flags), the
+    compiler and the compile flags (build/compile_commands.json)."""
+    build = Path(build or ROOT / "build")
+    model, cpu_flags = _cpu()
+    compiler, flags = _plugin_compile(build)
+    version = None
+    if compiler:
+        try:
+            version = subprocess.run([compiler, "--version"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                     text=True).stdout.splitlines()[0]
+        except (OSError, IndexError):
+            pass
+    status = _git("status", "--porcelain", "--untracked-files=no")
+    return {"commit": _git("rev-parse", "HEAD"), "uncommitted_changes": bool(status) if status is not None else None,
+            "cpu_model": model, "cores": os.cpu_count(),
+            "isa": isa_of(flags, cpu_flags) if compiler else None,
+            "compiler": version or compiler, "compiler_flags": " ".join(flags) if compiler else None}
+
+
 def save(name, data, markdown):
+    """bench/results/NAME.json (data with the machine, the date and provenance()) and NAME.md."""
     RESULTS.mkdir(parents=True, exist_ok=True)
     data = dict(data, machine=platform.processor() or platform.machine(), cores=os.cpu_count(),
-                date=time.strftime("%Y-%m-%d"))
+                date=time.strftime("%Y-%m-%d"), provenance=provenance())
     (RESULTS / f"{name}.json").write_text(json.dumps(data, indent=1))
     (RESULTS / f"{name}.md").write_text(markdown)

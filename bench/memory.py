@@ -14,8 +14,6 @@ Writes bench/results/memory.json, .md and .png.
 """
 
 import argparse
-import os
-import subprocess
 
 import numpy as np
 
@@ -24,21 +22,8 @@ import common
 
 def peak_rss(deck, variables):
     """Run lmp once; (peak resident bytes, LAMMPS's memory estimate in MB)."""
-    e = common.env()
-    cmd = [e["SPHGRID_LMP"], "-in", str(deck), "-log", "none", "-nocite",
-           "-var", "plugin", e["SPHGRID_PLUGIN"]]
-    for k, v in variables.items():
-        cmd += ["-var", k, str(v)]
-    cwd = common.RESULTS / "tmp"
-    cwd.mkdir(parents=True, exist_ok=True)
-    p = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                         env=dict(os.environ, OMP_NUM_THREADS="1"))
-    out = p.stdout.read()
-    _, status, usage = os.wait4(p.pid, 0)
-    p.returncode = os.waitstatus_to_exitcode(status)
-    if p.returncode != 0:
-        raise RuntimeError(f"lmp failed on {deck} {variables}:\n{out[-3000:]}")
-    return usage.ru_maxrss * 1024.0, common.parse(out).get("mem_mb_max")
+    r = common.run(deck, variables)
+    return r.max_rss, common.parse(r.output).get("mem_mb_max")
 
 
 def main():

@@ -15,9 +15,6 @@ Writes bench/results/mpi.json and .md.
 """
 
 import argparse
-import os
-import subprocess
-import time
 
 import common
 
@@ -26,16 +23,8 @@ def two_serial_at_once(deck, v):
     """Loop time of each of two independent 1-rank runs started together: how
     much this machine slows one core's work when the other core works too
     (shared caches, memory bandwidth, or two hardware threads of one core)."""
-    e = common.env()
-    cmd = [e["SPHGRID_LMP"], "-in", str(deck), "-log", "none", "-nocite", "-var", "plugin", e["SPHGRID_PLUGIN"]]
-    for k, val in v.items():
-        cmd += ["-var", k, str(val)]
-    cwd = common.RESULTS / "tmp"
-    cwd.mkdir(parents=True, exist_ok=True)
-    procs = [subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                              env=dict(os.environ, OMP_NUM_THREADS="1")) for _ in range(2)]
-    outs = [p.communicate()[0] for p in procs]
-    return max(common.parse(o)["loop"] for o in outs)
+    runs = [common.start_lmp(deck, v) for _ in range(2)]
+    return max(common.parse(common.finish(r, f"{deck} {v}").output)["loop"] for r in runs)
 
 
 def main():

@@ -1,5 +1,7 @@
 """The figure of every performance target of bench/, read from the committed
-results in bench/results/*.json (so the summary can only quote measured data).
+results in bench/results/*.json (so the summary can only quote measured data),
+and the machine and build each figure came from (the provenance a benchmark
+records: common.provenance(); "not recorded" for results written before it).
 
     .venv/bin/python bench/summary.py
 
@@ -16,13 +18,41 @@ def load(name):
     return json.loads(p.read_text()) if p.exists() else None
 
 
+NOT_RECORDED = "not recorded"
+
+
+def machine(src):
+    """Which machine and build a result came from: CPU model, vector ISA, commit."""
+    p = load(src).get("provenance")
+    if not p:
+        return NOT_RECORDED
+    commit = (p.get("commit") or "?")[:7] + (" + changes" if p.get("uncommitted_changes") else "")
+    return f"{p.get('cpu_model') or '?'}, {p.get('cores') or '?'} cores, {p.get('isa') or '?'}, {commit}"
+
+
+def builds(sources):
+    """One line per distinct build of the sources that recorded one: compiler and flags."""
+    seen = {}
+    for src in sources:
+        p = (load(src) or {}).get("provenance")
+        if p:
+            seen.setdefault((p.get("compiler"), p.get("compiler_flags")), []).append(src)
+    return [f"- {', '.join(s)}: {c or 'compiler not recorded'}, `{f or 'flags not recorded'}`"
+            for (c, f), s in seen.items()]
+
+
 def main():
     lines = ["# Performance targets and measured figures", "",
-             "bench/summary.py, from bench/results/*.json (dates per file).", "",
-             "| target | measured | met | source |", "|---|---|---|---|"]
+             "bench/summary.py, from bench/results/*.json (dates per file). Machine: the CPU model, its cores, "
+             "the vector ISA the plugin was built for and the commit, as the benchmark recorded them "
+             f"({NOT_RECORDED}: a result written before benchmarks recorded them).", "",
+             "| target | measured | met | source | machine |", "|---|---|---|---|---|"]
+    sources = []
 
     def row(target, measured, met, src):
-        lines.append(f"| {target} | {measured} | {'yes' if met else 'no'} | {src} ({load(src)['date']}) |")
+        sources.append(src)
+        lines.append(f"| {target} | {measured} | {'yes' if met else 'no'} | {src} ({load(src)['date']}) | "
+                     f"{machine(src)} |")
 
     g = load("grid")
     if g:
@@ -44,8 +74,10 @@ def main():
     if s:
         per = [r["ratio_per_particle_step"] for r in s["rows"]]
         same = [r["ratio_same_time"] for r in s["rows"]]
+        sources.append("speed_vs_rheo")
         lines.append(f"| against RHEO: report the ratio | {min(per):.1f}x to {max(per):.1f}x per particle-step, "
-                     f"{min(same):.0f}x to {max(same):.0f}x to the same simulated time | - | speed_vs_rheo |")
+                     f"{min(same):.0f}x to {max(same):.0f}x to the same simulated time | - | speed_vs_rheo | "
+                     f"{machine('speed_vs_rheo')} |")
     t, f = load("throughput"), load("floor")
     if t:
         bound = f" (this loop's machine limit {f['bound_pairs_per_s']:.3g}, bench/floor.py)" if f else ""
@@ -73,8 +105,15 @@ def main():
     mem = load("memory")
     if mem:
         bp = mem["bytes_per_particle"]
+        sources.append("memory")
         lines.append(f"| memory: bytes per particle against the SPH package | {bp['sphgrid']:.0f} against "
-                     f"{bp['sph']:.0f} (ratio {bp['sphgrid'] / bp['sph']:.2f}) | - | memory ({mem['date']}) |")
+                     f"{bp['sph']:.0f} (ratio {bp['sphgrid'] / bp['sph']:.2f}) | - | memory ({mem['date']}) | "
+                     f"{machine('memory')} |")
+    if f:
+        sources.append("floor")
+    built = builds(sources)
+    if built:
+        lines += ["", "Builds (compiler and flags of the plugin) of the results that recorded them:", ""] + built
     (common.RESULTS / "summary.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -11,17 +11,11 @@ Writes bench/results/terms.json and bench/results/terms.md.
 """
 
 import argparse
-import json
-import os
-import platform
-import re
-import subprocess
-import time
 from pathlib import Path
 
 import numpy as np
 
-from common import env
+import common
 
 HERE = Path(__file__).resolve().parent
 VARIANTS = [
@@ -37,16 +31,10 @@ VARIANTS = [
 ]
 
 
-def run(e, N, steps, options, mu, workdir):
-    cmd = [e["SPHGRID_LMP"], "-in", str(HERE / "in.terms"), "-log", "none", "-nocite",
-           "-var", "plugin", e["SPHGRID_PLUGIN"], "-var", "N", str(N), "-var", "steps", str(steps),
-           "-var", "options", options, "-var", "mu", str(mu)]
-    out = subprocess.run(cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                         env=dict(os.environ, OMP_NUM_THREADS="1"), check=True).stdout
-    pair = float(re.search(r"^Pair\s*\|\s*([0-9.eE+-]+)", out, re.M).group(1))
-    loop = float(re.search(r"Loop time of ([0-9.eE+-]+)", out).group(1))
-    natoms = int(re.search(r"with (\d+) atoms", out).group(1))
-    return pair / steps, loop / steps, natoms
+def run(N, steps, options, mu):
+    """Pair and loop time per step (LAMMPS's timer, the average over ranks) and the atoms of one run."""
+    r = common.run_lmp(HERE / "in.terms", {"N": N, "steps": steps, "options": options, "mu": mu})
+    return r["pair"] / steps, r["loop"] / steps, r["atoms"]
 
 
 def main():
@@ -55,15 +43,12 @@ def main():
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--rounds", type=int, default=5)
     a = ap.parse_args()
-    e = env()
-    work = HERE / "results" / "tmp"
-    work.mkdir(parents=True, exist_ok=True)
     pair = {v[0]: [] for v in VARIANTS}
     loop = {v[0]: [] for v in VARIANTS}
     natoms = None
     for r in range(a.rounds):
         for name, opts, mu in VARIANTS:
-            p, l, natoms = run(e, a.N, a.steps, opts, mu, work)
+            p, l, natoms = run(a.N, a.steps, opts, mu)
             pair[name].append(p)
             loop[name].append(l)
         print(f"round {r + 1}/{a.rounds} done", flush=True)
@@ -75,16 +60,13 @@ def main():
                      "loop_per_step_s": float(np.median(loop[name])), "ratio_to_minimal": med / base,
                      "samples": pair[name]})
     res = {"benchmark": "terms", "N_across": a.N, "natoms": natoms, "steps": a.steps, "rounds": a.rounds,
-           "machine": platform.processor() or platform.machine(), "date": time.strftime("%Y-%m-%d"),
            "rows": rows}
-    out = HERE / "results"
-    (out / "terms.json").write_text(json.dumps(res, indent=1))
     md = [f"# Cost of the optional pair terms ({natoms} particles, 2D, Wendland C2, h/dx = 1.5, 1 rank)", "",
           f"Median over {a.rounds} alternating rounds of LAMMPS's Pair time per step; script bench/terms.py.", "",
           "| variant | pair_style options | Pair time per step (ms) | ratio to minimal |", "|---|---|---|---|"]
     for r in rows:
         md.append(f"| {r['variant']} | `{r['options']}` | {1e3 * r['pair_per_step_s']:.3f} | {r['ratio_to_minimal']:.3f} |")
-    (out / "terms.md").write_text("\n".join(md) + "\n")
+    common.save("terms", res, "\n".join(md) + "\n")
     print("\n".join(md))
 
 

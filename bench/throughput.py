@@ -20,17 +20,21 @@ import shutil
 import subprocess
 
 import common
+from sphgrid import runner
+
+
+def perf_run(perf, n, steps):
+    """One run of the 3D speed deck under a perf command (its output in the Result's)."""
+    cmd = common.lmp_command(common.HERE / "in.speed.sphgrid", {"n": n, "dim": 3, "steps": steps},
+                             screen="none", nocite=False, wrapper=perf)
+    return runner.execute(cmd, common.RESULTS)
 
 
 def perf_cycles(n, steps):
     """Cycles and instructions of one whole run under perf stat (user space)."""
-    e = common.env()
-    cmd = ["perf", "stat", "-x", ",", "-e", "cycles:u,instructions:u", e["SPHGRID_LMP"], "-in",
-           str(common.HERE / "in.speed.sphgrid"), "-log", "none", "-screen", "none", "-var", "plugin",
-           e["SPHGRID_PLUGIN"], "-var", "n", str(n), "-var", "dim", "3", "-var", "steps", str(steps)]
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=common.RESULTS)
+    r = perf_run(["perf", "stat", "-x", ",", "-e", "cycles:u,instructions:u"], n, steps)
     vals = {}
-    for line in p.stderr.splitlines():
+    for line in r.output.splitlines():
         w = line.split(",")
         if len(w) > 2 and re.match(r"^[0-9]+$", w[0]):
             vals[w[2].split(":")[0]] = float(w[0])
@@ -41,13 +45,8 @@ def perf_split(n, steps):
     """Shares of the run's samples (perf record, cpu-clock when the machine
     has no hardware counters) in the force loop, in the continuity-rate loop
     and in the whole pair style."""
-    e = common.env()
     data = common.RESULTS / "throughput.perf.data"
-    cmd = ["perf", "record", "-q", "-o", str(data), e["SPHGRID_LMP"], "-in", str(common.HERE / "in.speed.sphgrid"),
-           "-log", "none", "-screen", "none", "-var", "plugin", e["SPHGRID_PLUGIN"], "-var", "n", str(n), "-var",
-           "dim", "3", "-var", "steps", str(steps)]
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=common.RESULTS)
-    if p.returncode != 0:
+    if perf_run(["perf", "record", "-q", "-o", str(data)], n, steps).rc != 0:
         return {}
     rep = subprocess.run(["perf", "report", "-i", str(data), "--stdio", "--no-children", "--sort", "symbol"],
                          stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True).stdout

@@ -17,24 +17,18 @@ Writes bench/results/windows.json and .md.
 """
 
 import argparse
-import os
-import subprocess
 
 import numpy as np
 
-from common import HERE, RESULTS, alternate, env, parse, save, thermo
+import common
+from common import HERE, alternate, parse, save, thermo
 
 SKIN = 0.3    # in.speed.sphgrid's default skin, in dx
 
 
-def run(e, n, steps, hdx, sort):
-    cmd = [e["SPHGRID_LMP"], "-in", str(HERE / "in.speed.sphgrid"), "-log", "none", "-nocite",
-           "-var", "plugin", e["SPHGRID_PLUGIN"], "-var", "n", str(n), "-var", "steps", str(steps),
-           "-var", "hdx", str(hdx), "-var", "sort", str(sort), "-var", "count", "yes"]
-    work = RESULTS / "tmp"
-    work.mkdir(parents=True, exist_ok=True)
-    out = subprocess.run(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                         env=dict(os.environ, OMP_NUM_THREADS="1"), check=True).stdout
+def run(n, steps, hdx, sort):
+    out = common.run(HERE / "in.speed.sphgrid", {"n": n, "steps": steps, "hdx": hdx, "sort": sort,
+                                                 "count": "yes"}).output
     timed = out[:out.index("Loop time of", out.index("Loop time of") + 1)]    # the timed run, not the count
     r = parse(timed)    # with the windows of the style's set-up line (common.parse)
     # the count run's thermo: c_pairs sums the pairs over both particles of each pair
@@ -49,9 +43,8 @@ def main():
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--hdx", type=float, nargs="+", default=[1.5, 2.1, 3.0])
     a = ap.parse_args()
-    e = env()
-    variants = {(h, 200): (lambda h=h: run(e, a.n, a.steps, h, 200)) for h in a.hdx}
-    variants[(a.hdx[0], 0)] = lambda: run(e, a.n, a.steps, a.hdx[0], 0)
+    variants = {(h, 200): (lambda h=h: run(a.n, a.steps, h, 200)) for h in a.hdx}
+    variants[(a.hdx[0], 0)] = lambda: run(a.n, a.steps, a.hdx[0], 0)
     res = alternate(variants, a.rounds)
     rows = []
     for (h, sort), rr in res.items():

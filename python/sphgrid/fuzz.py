@@ -40,18 +40,18 @@ random cases hit rarely.
 
 import argparse
 import json
-import os
 import random
 import re
-import signal
-import subprocess
 import sys
 import tempfile
 import time
 from collections import Counter
 from pathlib import Path
 
-from .validate import child_env, read_env, repo_root
+import numpy as np
+
+from . import logs, runner
+from .runner import read_env, repo_root
 
 DECKS = ("poiseuille/in.poiseuille", "couette/in.couette", "poiseuille3d/in.poiseuille3d")
 
@@ -258,13 +258,8 @@ def sweep_cases(decks):
 
 
 def thermo_has_nan(out):
-    """Whether a thermo row (a line of numbers starting with the step) holds nan or inf."""
-    for line in out.splitlines():
-        words = line.split()
-        if len(words) > 1 and words[0].isdigit() and all(is_number(w) for w in words):
-            if any(re.fullmatch(r"[-+]?(nan|inf)", w, re.I) for w in words):
-                return True
-    return False
+    """Whether a thermo row (a line of numbers under a thermo header) holds nan or inf."""
+    return any(not np.all(np.isfinite(v)) for t in logs.thermo_runs(out) for v in t.values())
 
 
 def classify(rc, out, timed_out):
@@ -273,7 +268,7 @@ def classify(rc, out, timed_out):
         return "hang"
     if rc < 0 or rc > 128 or re.search(r"segmentation fault|signal", out, re.I):
         return "signal"
-    has_error = any(line.startswith("ERROR") for line in out.splitlines())
+    has_error = bool(logs.messages(out, "ERROR"))
     if rc != 0:
         return "error" if has_error else "silent failure"
     if has_error:
@@ -287,27 +282,14 @@ def run_deck(lmp, text, timeout):
     process group."""
     with tempfile.TemporaryDirectory(prefix="sphgrid-fuzz-") as tmp:
         Path(tmp, "in.case").write_text(text)
-        t0 = time.time()
-        p = subprocess.Popen([lmp, "-in", "in.case", "-log", "none", "-nocite"], cwd=tmp,
-                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                             errors="replace", env=child_env({"OMP_NUM_THREADS": "1"}),
-                             start_new_session=True)
-        try:
-            out, _ = p.communicate(timeout=timeout)
-            timed_out = False
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            out, _ = p.communicate()
-            timed_out = True
-        return p.returncode, out, timed_out, time.time() - t0
+        r = runner.execute(runner.command("in.case", lmp=lmp), tmp, timeout=timeout)
+        return r.rc, r.output, r.timed_out, r.wall_time
 
 
 def first_error(out):
     """The first ERROR line of an output, without its source location."""
-    for line in out.splitlines():
-        if line.startswith("ERROR"):
-            return re.sub(r" \([^()]*\.cpp:\d+\)", "", line)
-    return None
+    errors = logs.messages(out, "ERROR")
+    return errors[0] if errors else None
 
 
 def check_baseline(lmp, decks, variables, timeout):

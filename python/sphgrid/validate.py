@@ -22,7 +22,6 @@ Command line: ``sphgrid-validate --np 2 --N 20`` (``--help`` for the rest).
 import argparse
 import json
 import os
-import re
 import subprocess
 import sys
 import time
@@ -30,7 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analytic
+from . import analytic, logs, runner
+from .runner import child_env, read_env, repo_root  # noqa: F401  (used by name elsewhere)
 
 SAMPLE_TIMES = (0.01, 0.02, 0.05, 0.1, 0.2)
 PHYSICS = {"L": 1.0e-3, "nu": 1.0e-6, "F": 1.0e-4, "V0": 1.25e-5}
@@ -56,38 +56,6 @@ FLOWS = {
 }
 
 
-def repo_root():
-    return Path(__file__).resolve().parents[2]
-
-
-def read_env():
-    """Paths written by scripts/setup.sh (build/sphgrid.env), overridable by the environment."""
-    env = {}
-    f = repo_root() / "build" / "sphgrid.env"
-    if f.exists():
-        for line in f.read_text().splitlines():
-            if "=" in line:
-                k, v = line.split("=", 1)
-                env[k] = v
-    for k in ("SPHGRID_LMP", "SPHGRID_PLUGIN", "SPHGRID_MPIEXEC"):
-        if os.environ.get(k):
-            env[k] = os.environ[k]
-    return env
-
-
-_KEEP = ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "OMPI_MCA_rmaps_base_oversubscribe")
-
-
-def child_env(extra=None):
-    """The environment for a child lmp or mpirun: without the MPI singleton
-    variables an in-process LAMMPS of this process left behind (a child
-    mpirun would take them for an enclosing job and fail)."""
-    e = {k: v for k, v in os.environ.items()
-         if k in _KEEP or not k.startswith(("OMPI_", "PMIX_", "OPAL_", "PRTE_"))}
-    e.update(extra or {})
-    return e
-
-
 def read_ave_chunk(path):
     """Blocks of a fix ave/chunk file: list of (step, coord, values[ncol])."""
     blocks = []
@@ -103,23 +71,17 @@ def read_ave_chunk(path):
 
 def parse_log(text):
     """Loop time, ranks, steps, atoms and the time step of the last run in a LAMMPS log."""
-    m = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", text)
-    if not m:
+    loops = logs.loop_times(text)
+    if not loops:
         raise RuntimeError("no 'Loop time' in the LAMMPS log: the run did not finish")
-    loop, procs, steps, atoms = m[-1]
-    dt = re.findall(r"^\s*timestep\s+([0-9.eE+-]+)", text, flags=re.M)
-    return {"loop_time": float(loop), "ranks": int(procs), "steps": int(steps), "atoms": int(atoms),
-            "timestep": float(dt[-1]) if dt else None}
+    dt = logs.timesteps(text)
+    return {**loops[-1], "timestep": dt[-1] if dt else None}
 
 
 def run_case(outdir, flow="poiseuille", code="sphgrid", N=20, kernel="wendland/c2", hdx=None, tend=1.0,
              np_=2, extra_vars=None, timeout=None):
     """Run one example deck; returns the run's facts (times, steps, ranks) and its profile file."""
-    env = read_env()
-    lmp, plugin = env.get("SPHGRID_LMP"), env.get("SPHGRID_PLUGIN")
-    if not lmp or (code == "sphgrid" and not plugin):
-        raise RuntimeError("no lmp/plugin found: run scripts/setup.sh (or make) first, "
-                           "or set SPHGRID_LMP and SPHGRID_PLUGIN")
+    lmp, plugin = runner.tools(plugin=code == "sphgrid")
     if code not in FLOWS[flow]["decks"]:
         raise ValueError(f"no {code} deck for the {flow} flow: the reference packages run "
                          f"{', '.join(f for f in FLOWS if code in FLOWS[f]['decks'])} only")
@@ -134,21 +96,13 @@ def run_case(outdir, flow="poiseuille", code="sphgrid", N=20, kernel="wendland/c
     if hdx is not None:
         variables["hdx"] = hdx
     variables.update(extra_vars or {})
-    cmd = [lmp, "-in", str(deck), "-log", f"{prefix}.log", "-screen", "none", "-nocite"]
-    for k, v in variables.items():
-        cmd += ["-var", k, str(v)]
-    if np_ > 1:
-        cmd = [env.get("SPHGRID_MPIEXEC", "mpirun"), "-np", str(np_), "--allow-run-as-root",
-               "--oversubscribe"] + cmd
-    t0 = time.time()
-    p = subprocess.run(cmd, cwd=outdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                       timeout=timeout, env=child_env({"OMP_NUM_THREADS": "1"}))
-    wall = time.time() - t0
-    log = outdir / f"{prefix}.log"
-    if p.returncode != 0:
-        tail = log.read_text()[-3000:] if log.exists() else p.stdout[-3000:]
-        raise RuntimeError(f"lmp failed ({p.returncode}) for {prefix}:\n{tail}")
-    info = parse_log(log.read_text())
+    r = runner.run(deck, variables, outdir, timeout=timeout, lmp=lmp, log=f"{prefix}.log", screen="none", np_=np_)
+    if r.timed_out:
+        raise subprocess.TimeoutExpired(r.command, timeout, r.output)
+    if r.rc != 0:
+        raise RuntimeError(f"lmp failed ({r.rc}) for {prefix}:\n{(r.log or r.output)[-3000:]}")
+    wall = r.wall_time
+    info = parse_log(r.log)
     info.update({"wall_time": wall, "flow": flow, "code": code, "N": N,
                  "kernel": kernel if code == "sphgrid" else code, "hdx": hdx, "tend": tend,
                  "prefix": prefix})
@@ -174,9 +128,7 @@ def run_in_process(outdir, flow="poiseuille", N=20, kernel="wendland/c2", hdx=No
     if hdx is not None:
         variables["hdx"] = hdx
     variables.update(extra_vars or {})
-    args = ["-log", str(outdir / f"{prefix}.log"), "-screen", "none", "-nocite"]
-    for k, v in variables.items():
-        args += ["-var", k, str(v)]
+    args = runner.arguments(variables, log=outdir / f"{prefix}.log", screen="none")
     cwd = os.getcwd()
     os.chdir(outdir)    # the deck writes its profile next to the log
     t0 = time.time()

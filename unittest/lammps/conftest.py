@@ -16,6 +16,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+# The plugin under test is the one each test loads (SPHGRID_PLUGIN): none
+# loaded at start-up from an activated .venv's LAMMPS_PLUGIN_PATH, in process
+# or in a child lmp (the tests that want that set it themselves).
+os.environ.pop("LAMMPS_PLUGIN_PATH", None)
+
 PLUGIN = os.environ.get("SPHGRID_PLUGIN", "")
 LMP = os.environ.get("SPHGRID_LMP", "")
 MPIEXEC = os.environ.get("SPHGRID_MPIEXEC", "mpirun")
@@ -40,7 +45,8 @@ class Run:
         return self
 
 
-from sphgrid.validate import child_env  # noqa: E402  (the environment for child lmp/mpirun)
+from sphgrid import runner  # noqa: E402
+from sphgrid.runner import child_env  # noqa: E402,F401  (the environment for child lmp/mpirun)
 
 
 def run_lmp(deck, cwd, np_=1, timeout=300, env=None, variables=None):
@@ -48,15 +54,11 @@ def run_lmp(deck, cwd, np_=1, timeout=300, env=None, variables=None):
     cwd = Path(cwd)
     cwd.mkdir(parents=True, exist_ok=True)
     (cwd / "in.test").write_text(deck)
-    cmd = [LMP, "-in", "in.test", "-nocite", "-log", "log.lammps"]
-    for k, v in (variables or {}).items():
-        cmd += ["-var", k, str(v)]
-    if np_ > 1:
-        cmd = [MPIEXEC, "-np", str(np_), "--oversubscribe", "--allow-run-as-root"] + cmd
-    e = child_env(env)
-    p = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                       text=True, timeout=timeout, env=e)
-    return Run(p.returncode, p.stdout, cwd)
+    cmd = runner.command("in.test", variables, lmp=LMP, log="log.lammps", np_=np_, mpiexec=MPIEXEC)
+    r = runner.execute(cmd, cwd, env, timeout, "log.lammps")
+    if r.timed_out:
+        raise subprocess.TimeoutExpired(cmd, timeout, r.output)
+    return Run(r.rc, r.output, cwd)
 
 
 def read_dump(path):
@@ -129,29 +131,10 @@ fix sph all sphgrid h {hdx * dx} {fix_args}
     return lines
 
 
-# --- an independent NumPy statement of the kernels (the test oracle) -------
-# W(r, h) = sigma_d / h^d f(q); constants from ../shared/reference/sph-facts.md
-
-def _p(t, n):
-    return np.where(t > 0.0, t, 0.0) ** n
-
-
-KERNELS = {
-    "cubic": (2.0, {2: 10.0 / (7.0 * np.pi), 3: 1.0 / np.pi},
-              lambda q: np.where(q < 1.0, 1.0 - 1.5 * q**2 + 0.75 * q**3, 0.25 * _p(2.0 - q, 3))),
-    "quintic": (3.0, {2: 7.0 / (478.0 * np.pi), 3: 1.0 / (120.0 * np.pi)},
-                lambda q: _p(3.0 - q, 5) - 6.0 * _p(2.0 - q, 5) + 15.0 * _p(1.0 - q, 5)),
-    "wendland/c2": (2.0, {2: 7.0 / (4.0 * np.pi), 3: 21.0 / (16.0 * np.pi)},
-                    lambda q: _p(1.0 - q / 2.0, 4) * (2.0 * q + 1.0)),
-    "wendland/c4": (2.0, {2: 9.0 / (4.0 * np.pi), 3: 495.0 / (256.0 * np.pi)},
-                    lambda q: _p(1.0 - q / 2.0, 6) * (35.0 / 12.0 * q**2 + 3.0 * q + 1.0)),
-}
-
-
-def kernel_w(name, dim, r, h):
-    kappa, sigma, f = KERNELS[name]
-    q = r / h
-    return np.where(q < kappa, sigma[dim] / h**dim * f(q), 0.0)
+# --- the kernels in NumPy (the test oracle): sphgrid.kernels, whose constants
+# are those of doc/src/pair_sphgrid.rst and the literature it cites, checked
+# against the plugin's own kernel sums in test_kernels.py
+from sphgrid.kernels import KERNELS, kernel_w  # noqa: E402,F401
 
 
 def brute_force_pairs(x, h, box, periodic, kernel, dim):
