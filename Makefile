@@ -1,5 +1,7 @@
 # USER-SPHGRID entry points. Each target does all the set-up it needs
 # (Debian packages, LAMMPS, .venv, the plugin) and reuses caches when present.
+#   make setup   only the set-up; then `source .venv/bin/activate` puts lmp on PATH and
+#                the plugin on LAMMPS_PLUGIN_PATH for the examples' commands
 #   make demo    Poiseuille demo on 2 MPI ranks with its validation report
 #   make test    the whole test suite (ctest)
 #   make test-sanitize   the suite against an ASan/UBSan build of the plugin

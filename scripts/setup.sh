@@ -5,6 +5,8 @@
 #   2. LAMMPS 4 Feb 2025 built from source into ~/.cache/sphgrid (scripts/build-lammps.sh)
 #   3. .venv with the pinned Python packages and LAMMPS's own `lammps` module
 #   4. the plugin, build/sphgridplugin.so
+#   5. `lmp` in .venv/bin and the plugin on LAMMPS_PLUGIN_PATH in .venv/bin/activate,
+#      so that the READMEs' `mpirun -np 2 lmp -in in.poiseuille` runs as typed
 # Writes build/sphgrid.env with the paths the other scripts read.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -65,6 +67,79 @@ if [ ! -f build/CMakeCache.txt ] || ! grep -q "LAMMPS_SOURCE_DIR:PATH=$LAMMPS_SO
 fi
 cmake --build build -j "$(nproc)" > /dev/null || cmake --build build -j 1
 
+# 5. what the READMEs type: `source .venv/bin/activate`, then `lmp` and `import lammps`
+#    with the plugin loaded at start-up. build/plugins holds only the real plugin
+#    (LAMMPS loads every *plugin.so of a LAMMPS_PLUGIN_PATH folder, and build/ also
+#    has the test plugin that must refuse to load).
+mkdir -p build/plugins
+find build/plugins -mindepth 1 -maxdepth 1 ! -name sphgridplugin.so -exec rm -f {} +
+ln -sfn ../sphgridplugin.so build/plugins/sphgridplugin.so
+
+# shell-quote one word with single quotes
+q() { printf "'%s'" "$(printf %s "$1" | sed "s/'/'\\\\''/g")"; }
+
+# .venv/bin/lmp: the cached LAMMPS's lmp, looked up at each call in current-lammps
+# (a LAMMPS rebuilt in the cache is picked up without rerunning this script)
+cat > "$venv/bin/lmp.tmp" <<WRAP
+#!/bin/sh
+# lmp of the LAMMPS that USER-SPHGRID's scripts/setup.sh built (written by it)
+prefix=\$(cat $(q "$cache/current-lammps") 2>/dev/null)
+if [ ! -x "\$prefix/bin/lmp" ]; then
+  echo "lmp: no LAMMPS build found through $cache/current-lammps; run 'make setup' in $top" >&2
+  exit 127
+fi
+exec "\$prefix/bin/lmp" "\$@"
+WRAP
+chmod +x "$venv/bin/lmp.tmp"
+mv -f "$venv/bin/lmp.tmp" "$venv/bin/lmp"
+
+# .venv/bin/activate: LAMMPS_PLUGIN_PATH (build/plugins prepended), Open MPI's
+# oversubscription and, in a root shell, its permission to run; deactivate
+# restores what was there before. The two blocks are rewritten on every run.
+activate=$venv/bin/activate
+if ! grep -q '^deactivate () {$' "$activate"; then
+  echo "setup: $activate has no 'deactivate () {' line; LAMMPS_PLUGIN_PATH not added" >&2
+  exit 1
+fi
+sphgrid_vars="LAMMPS_PLUGIN_PATH OMPI_ALLOW_RUN_AS_ROOT OMPI_ALLOW_RUN_AS_ROOT_CONFIRM OMPI_MCA_rmaps_base_oversubscribe"
+restore=$(cat <<BLOCK
+    # >>> USER-SPHGRID (scripts/setup.sh): restore the variables set below >>>
+    if [ -n "\${_SPHGRID_SAVED:-}" ] ; then
+        for _sphgrid_v in $sphgrid_vars ; do
+            eval "if [ -n \"\\\${_SPHGRID_OLD_\$_sphgrid_v+x}\" ] ; then \$_sphgrid_v=\"\\\$_SPHGRID_OLD_\$_sphgrid_v\"; export \$_sphgrid_v; unset _SPHGRID_OLD_\$_sphgrid_v; else unset \$_sphgrid_v; fi"
+        done
+        unset _SPHGRID_SAVED _sphgrid_v
+    fi
+    # <<< USER-SPHGRID <<<
+BLOCK
+)
+setvars=$(cat <<BLOCK
+# >>> USER-SPHGRID (scripts/setup.sh) >>>
+# the plugin for every lmp and \`import lammps\` of this shell (LAMMPS loads the
+# *plugin.so files of the LAMMPS_PLUGIN_PATH folders at start-up); as root, Open
+# MPI's permission to run; mpirun may start more ranks than there are cores
+for _sphgrid_v in $sphgrid_vars ; do
+    eval "if [ -n \"\\\${\$_sphgrid_v+x}\" ] ; then _SPHGRID_OLD_\$_sphgrid_v=\"\\\$\$_sphgrid_v\"; fi"
+done
+unset _sphgrid_v
+_SPHGRID_SAVED=1
+LAMMPS_PLUGIN_PATH=$(q "$top/build/plugins")"\${LAMMPS_PLUGIN_PATH:+:\$LAMMPS_PLUGIN_PATH}"
+export LAMMPS_PLUGIN_PATH
+if [ "\$(id -u)" = 0 ] ; then
+    OMPI_ALLOW_RUN_AS_ROOT=1
+    OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    export OMPI_ALLOW_RUN_AS_ROOT OMPI_ALLOW_RUN_AS_ROOT_CONFIRM
+fi
+OMPI_MCA_rmaps_base_oversubscribe=1
+export OMPI_MCA_rmaps_base_oversubscribe
+# <<< USER-SPHGRID <<<
+BLOCK
+)
+sed '/^ *# >>> USER-SPHGRID/,/^ *# <<< USER-SPHGRID/d' "$activate" |
+  RESTORE=$restore awk '{ print } /^deactivate \(\) \{$/ { print ENVIRON["RESTORE"] }' > "$activate.tmp"
+printf '%s\n' "$setvars" >> "$activate.tmp"
+mv -f "$activate.tmp" "$activate"
+
 cat > build/sphgrid.env <<ENV
 SPHGRID_LMP=$prefix/bin/lmp
 SPHGRID_PLUGIN=$top/build/sphgridplugin.so
@@ -73,3 +148,4 @@ LAMMPS_PREFIX=$prefix
 LAMMPS_SOURCE_DIR=$LAMMPS_SOURCE_DIR
 ENV
 say "ready: LAMMPS $prefix/bin/lmp, plugin build/sphgridplugin.so, Python .venv"
+say "for the READMEs' commands (lmp, python with the plugin loaded): source .venv/bin/activate"
