@@ -169,14 +169,14 @@ def _cpu():
 
 def _plugin_compile(build):
     """(compiler, flags) of the plugin's sources in build/compile_commands.json (the
-    options of the command that compiles src/USER-SPHGRID/pair_sphgrid.cpp, or of the
+    options of the command that compiles src/USER-SPHGRID/sphgrid_loops.cpp (the pair loops), or of the
     first source of the package), or (None, [])."""
     try:
         entries = json.loads((build / "compile_commands.json").read_text())
     except (OSError, ValueError):
         return None, []
     mine = [e for e in entries if "/src/USER-SPHGRID/" in e.get("file", "")]
-    mine.sort(key=lambda e: not e["file"].endswith("/pair_sphgrid.cpp"))
+    mine.sort(key=lambda e: not e["file"].endswith("/sphgrid_loops.cpp"))
     if not mine:
         return None, []
     words = mine[0].get("arguments") or mine[0]["command"].split()

@@ -2,7 +2,7 @@
 
 The pair loops of pair sphgrid walk each half list in windows of 8
 consecutive particle indices (one vector load per column) and gather the j
-of windows with fewer than 3 pairs in blocks of 8 (pair_sphgrid.cpp,
+of windows with fewer than 3 pairs in blocks of 8 (sphgrid_loops.cpp,
 for_neighbors). How many windows a list needs depends on how close in
 memory the neighbours of a particle are, so on atom_modify sort. This runs
 the 2D speed deck at several h/dx (several list lengths) with the deck's
