@@ -3,8 +3,8 @@
 
    The only file with the vectorised pair loops: every pass over the pairs
    (summation density, continuity rate, forces) walks the neighbour windows
-   through for_neighbors(), whose inner loops carry the marker
-   SPHGRID_VECTOR_LOOP that unittest/check_vectorised.py checks. Each pass
+   through for_neighbors(), whose two inner loops carry the marker that
+   unittest/check_vectorised.py checks (at the loop lines only). Each pass
    is one template per dimension, kernel shape and set of terms
    (sphgrid_terms.h), dispatched through Kernel::dispatch() and
    dispatch_bits(). Sources of the equations: pair_sphgrid.cpp's header.
