@@ -63,7 +63,6 @@ namespace SPHGrid {
     // storage for n particles (and LANES of padding) of the columns in
     // used; true where the columns were (re)allocated
     bool grow(int n, int used);
-    bool allocated() const { return colstore != nullptr; }
     int capacity() const { return nmax; }
 
     // the positions, velocities and midpoints x - dt/2 v of n particles; with
