@@ -43,6 +43,7 @@ set(SPHGRID_STYLE_SOURCES
   ${SPHGRID_DIR}/sphgrid_loops.cpp
   ${SPHGRID_DIR}/pair_sphgrid.cpp
   ${SPHGRID_DIR}/fix_sphgrid.cpp
+  ${SPHGRID_DIR}/fix_sphgrid_move.cpp
   ${SPHGRID_DIR}/compute_sphgrid_atom.cpp)
 
 # the styles, compiled once for every plugin variant

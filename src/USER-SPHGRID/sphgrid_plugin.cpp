@@ -18,6 +18,7 @@
 
 #include "compute_sphgrid_atom.h"
 #include "fix_sphgrid.h"
+#include "fix_sphgrid_move.h"
 #include "pair_sphgrid.h"
 
 #include <cstring>
@@ -37,6 +38,11 @@ static Pair *pair_creator(LAMMPS *lmp)
 static Fix *fix_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixSPHGrid(lmp, argc, argv);
+}
+
+static Fix *fix_move_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixSPHGridMove(lmp, argc, argv);
 }
 
 static Compute *compute_atom_creator(LAMMPS *lmp, int argc, char **argv)
@@ -81,6 +87,12 @@ extern "C" void lammpsplugin_init(void *ptr, void *handle, void *regfunc)
   plugin.name = "sphgrid";
   plugin.info = "USER-SPHGRID state, integrator and time step";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "sphgrid/move";
+  plugin.info = "USER-SPHGRID prescribed wall motion, exact under a changing time step";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_move_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "compute";
