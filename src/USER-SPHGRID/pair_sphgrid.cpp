@@ -313,6 +313,7 @@ void PairSPHGrid::init_style()
   fix->init_state(model);
   windows.begin_run();
   grid.h_statistics(model, fix->h());
+  grid.check_box(model);
 
   neighbor->add_request(this);
 
@@ -420,6 +421,7 @@ void PairSPHGrid::prepare_particles(int n, bool track, bool fresh)
 
 void PairSPHGrid::wall_state()
 {
+  if (update->setupflag) check_wall_thickness();
   double *rho = fix->rho(), *p = fix->pressure();
   walls.sums(model, list, rho, p, fix->h());
   if (force->newton_pair) {
@@ -430,6 +432,31 @@ void PairSPHGrid::wall_state()
   stage = COMM_WALLSTATE;
   comm->forward_comm(this, Walls::NSTATE);
   walls.columns(columns, model, rho, p, set.artificial(), terms & ONE_MASS);
+}
+
+/* ----------------------------------------------------------------------
+   at the set-up of a run: an ERROR where a wall is thinner than the fluid
+   particles' support (Walls::moments() ... thickness_verdict()); it only
+   borrows the wall sums' columns, which wall_state() then fills afresh
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::check_wall_thickness()
+{
+  const double *h = fix->h();
+  walls.moments(model, list, h);
+  if (force->newton_pair) {
+    stage = COMM_WALLSUM;
+    comm->reverse_comm(this, Walls::NSUM);
+  }
+  walls.directions(model);
+  stage = COMM_WALLDIRECTION;
+  comm->forward_comm(this, Walls::NDIRECTION);
+  walls.depths(model, list, h);
+  if (force->newton_pair) {
+    stage = COMM_WALLDEPTH;
+    comm->reverse_comm(this, Walls::NDEPTH);
+  }
+  walls.thickness_verdict(model);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -458,6 +485,8 @@ int PairSPHGrid::pack_forward_comm(int n, int *list, double *buf, int, int *)
     for (int k = 0; k < n; k++) buf[m++] = rho[list[k]];
   } else if (stage == COMM_WALLSTATE) {
     m = walls.pack_state(n, list, rho, fix->pressure(), buf);
+  } else if (stage == COMM_WALLDIRECTION) {
+    m = walls.pack_direction(n, list, buf);
   }
   return m;
 }
@@ -469,6 +498,8 @@ void PairSPHGrid::unpack_forward_comm(int n, int first, double *buf)
     for (int i = first, m = 0; i < first + n; i++) rho[i] = buf[m++];
   } else if (stage == COMM_WALLSTATE) {
     walls.unpack_state(first, n, rho, fix->pressure(), buf);
+  } else if (stage == COMM_WALLDIRECTION) {
+    walls.unpack_direction(first, n, buf);
   }
 }
 
@@ -484,6 +515,8 @@ int PairSPHGrid::pack_reverse_comm(int n, int first, double *buf)
     for (int i = first; i < last; i++) buf[m++] = drho[i];
   } else if (stage == COMM_WALLSUM) {
     m = walls.pack_sums(first, n, buf);
+  } else if (stage == COMM_WALLDEPTH) {
+    m = walls.pack_depth(first, n, buf);
   }
   return m;
 }
@@ -499,6 +532,8 @@ void PairSPHGrid::unpack_reverse_comm(int n, int *list, double *buf)
     for (int k = 0; k < n; k++) drho[list[k]] += buf[m++];
   } else if (stage == COMM_WALLSUM) {
     walls.unpack_sums(n, list, buf);
+  } else if (stage == COMM_WALLDEPTH) {
+    walls.unpack_depth(n, list, buf);
   }
 }
 

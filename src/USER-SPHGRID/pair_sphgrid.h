@@ -52,7 +52,7 @@ class PairSPHGrid : public Pair {
 
  protected:
   enum { NO_VISCOSITY, MORRIS_VISCOSITY };
-  enum CommStage { COMM_RHO, COMM_WALLSUM, COMM_WALLSTATE, COMM_DRHO };
+  enum CommStage { COMM_RHO, COMM_WALLSUM, COMM_WALLSTATE, COMM_DRHO, COMM_WALLDIRECTION, COMM_WALLDEPTH };
 
   // the pair_style keywords: the one place of their defaults
   struct Settings {
@@ -85,6 +85,7 @@ class PairSPHGrid : public Pair {
   void allocate();
   void prepare_particles(int nall, bool fresh, bool reallocated);
   void wall_state();
+  void check_wall_thickness();
 
   // the passes of the pair loops (sphgrid_loops.cpp)
   void density_summation();

@@ -8,6 +8,7 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
+#include "math_const.h"
 #include "neighbor.h"
 
 #include <cmath>
@@ -15,6 +16,7 @@
 
 using namespace LAMMPS_NS;
 using namespace SPHGrid;
+using MathConst::MY_PI;
 
 static constexpr double BIG = 1.0e300;
 
@@ -69,6 +71,77 @@ void Grid::h_statistics(Model &model, const double *h)
     model.h_max_type[t] = sum_all[2 * t + 1] > 0.0 ? ext_all[2 * t] : h_max;
     model.h_mean_type[t] = sum_all[2 * t + 1] > 0.0 ? sum_all[2 * t] / sum_all[2 * t + 1] : h_max;
   }
+}
+
+/* ----------------------------------------------------------------------
+   The support against the box. A support larger than half a periodic box
+   length is not an error in itself: LAMMPS's ghosts are the periodic images
+   as atoms of their own, so i sums over every image of j (and its own)
+   inside kappa hbar, which is the periodic system's kernel sum
+   (unittest/lammps/test_extremes.py, test_box_one_cell_wide_sees_its_images,
+   checks it against the same system repeated 4 times). What breaks as h
+   grows against the particle spacing is LAMMPS's list: a particle's list
+   (half list: about half its neighbours within kappa h_max + skin) may hold
+   at most neigh_modify one entries, else the run stops with "Neighbor list
+   overflow, boost neigh_modify one", which names neither h nor the box.
+   At uniform mean density n = N / V (V the box volume in the kernel's
+   dimensions: in 2d z does not count) a particle has about
+     n V_d(kappa h_max + skin) / 2
+   list entries, V_d the ball's volume (pi R^2, 4/3 pi R^3); where a
+   non-periodic box length L is below the ball's diameter 2R the ball is
+   scaled by L / 2R, which bounds from below the slab of the ball a particle
+   in the middle of it sees. So the estimate is at or below the fullest
+   list of a uniform system (a fluid that fills part of a box has a lower
+   mean density): it stops a run only where LAMMPS's list would overflow,
+   and says why (the h, the support against each periodic length, the box)
+   and what to do. LAMMPS's fullest half list holds more than the mean (up to
+   ~15 % in a box of a few supports), so between ~0.85 and 1 times
+   neigh_modify one LAMMPS's own message can still come first; the remedy's
+   neigh_modify one is 1.5 times the estimate for that reason.
+------------------------------------------------------------------------- */
+
+void Grid::check_box(const Model &model)
+{
+  const double kappa = model.kernel.support(), rc = kappa * model.h_max, R = rc + neighbor->skin;
+  const int dim = domain->dimension;
+  double volume = 1.0, ball = dim == 2 ? MY_PI * R * R : 4.0 / 3.0 * MY_PI * R * R * R;
+  double shortest = BIG;
+  int dshort = -1;
+  for (int d = 0; d < dim; d++) {
+    const double L = domain->prd[d];
+    volume *= L;
+    if (!domain->periodicity[d]) {
+      if (L < 2.0 * R) ball *= L / (2.0 * R);
+    } else if (L < shortest) {
+      shortest = L;
+      dshort = d;
+    }
+  }
+  const double density = (double) atom->natoms / volume;
+  const double entries = 0.5 * density * ball;
+  if (entries <= neighbor->oneatom) return;
+  // the h whose list fills neigh_modify one at this density (periodic box)
+  const double Rfit = dim == 2 ? sqrt(2.0 * neighbor->oneatom / (density * MY_PI))
+                               : cbrt(2.0 * neighbor->oneatom / (density * 4.0 / 3.0 * MY_PI));
+  const double hfit = MAX(Rfit - neighbor->skin, 0.0) / kappa;
+  const std::string box = dim == 2 ? fmt::format("{:.6g} x {:.6g}", domain->prd[0], domain->prd[1])
+                                   : fmt::format("{:.6g} x {:.6g} x {:.6g}", domain->prd[0],
+                                                 domain->prd[1], domain->prd[2]);
+  const std::string wrap = dshort < 0 ? std::string()
+      : fmt::format(" The support is {:.3g} times the periodic box length {:.6g} in {}{}.", rc / shortest,
+                    shortest, dshort == 0 ? "x" : dshort == 1 ? "y" : "z",
+                    rc > 0.5 * shortest ? ": the kernel reaches around the box, a particle meets several images of "
+                                          "each neighbour" : "");
+  error->all(FLERR,
+             "pair sphgrid: the support kappa h_max = {:.6g} x {:.6g} = {:.6g} is too large for the "
+             "neighbour lists: at the mean density of {} particles in the box {} a particle has about "
+             "{:.0f} neighbours within kappa h_max + skin, {:.0f} of them in its half list: more than "
+             "neigh_modify one {}, so LAMMPS would stop with \"Neighbor list overflow\".{} Remedy: "
+             "a smaller h (about h_max <= {:.4g} fits; SPH uses h of 1 to 2 particle spacings, "
+             "fix sphgrid h or set ... d_h), or more particles at a finer spacing, or neigh_modify one "
+             "{:.0f} page {:.0f} (a larger list at that cost)",
+             kappa, model.h_max, rc, atom->natoms, box, 2.0 * entries, entries, neighbor->oneatom, wrap, hfit,
+             ceil(1.5 * entries), MAX(10.0 * ceil(1.5 * entries), (double) neighbor->pgsize));
 }
 
 /* ----------------------------------------------------------------------

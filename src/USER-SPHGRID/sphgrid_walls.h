@@ -12,6 +12,9 @@
    flat wall, 3/4 at a right-angled corner in 2d and 7/8 in 3d; above
    Model::WALL_INSIDE the particle lies inside the wall (fix sphgrid checks it).
 
+   At the set-up of a run, check_thickness() checks that each wall holds the
+   support of the fluid particles next to it (see sphgrid_walls.cpp).
+
    pair sphgrid owns the communication: sums() is followed by a reverse
    communication of NSUM values (with newton on), state() by a forward one
    of NSTATE values (pack_sums() ... unpack_state()).
@@ -60,6 +63,23 @@ namespace SPHGrid {
 
     // the sums of the wall-fluid pairs of the list (before the reverse communication)
     void sums(const Model &, NeighList *, const double *rho, const double *p, const double *h);
+    // the wall thickness check (set-up of a run): moments() sums each fluid
+    // particle's wall colour and the kernel-weighted offset of its wall
+    // neighbours (then a reverse communication of the sums, pack_sums()),
+    // directions() makes the offset the unit direction into the wall (then a
+    // forward one, pack_direction()), depths() finds the deepest wall
+    // neighbour along it (then a reverse one taking the maximum,
+    // pack_depth()), thickness_verdict() stops with an ERROR
+    void moments(const Model &, NeighList *, const double *h);
+    void directions(const Model &);
+    void depths(const Model &, NeighList *, const double *h);
+    void thickness_verdict(const Model &);
+    static constexpr int NDIRECTION = 3, NDEPTH = 4;
+    int pack_direction(int n, const int *list, double *buf) const;
+    void unpack_direction(int first, int n, const double *buf);
+    int pack_depth(int first, int n, double *buf) const;
+    void unpack_depth(int n, const int *list, const double *buf);
+
     // the wall particles' pressure, density and viscous velocity (before the forward communication)
     void state(const Model &, double *rho, double *p);
     // the wall particles' columns from that state
@@ -77,6 +97,8 @@ namespace SPHGrid {
     double **sum;      // NSUM per particle
     double **vwall;    // wall velocity seen by the viscous term
     int nmax;
+    template <int DIM, class SHAPE> void moment_pairs(const Model &, NeighList *, const double *h);
+    template <int DIM, class SHAPE> void depth_pairs(const Model &, NeighList *, const double *h);
     template <int DIM, class SHAPE>
     void sum_pairs(const Model &, NeighList *, const double *rho, const double *p, const double *h);
   };

@@ -34,6 +34,58 @@ fix 2d all enforce2d
 """
 
 
+def box_deck(nx=8, ny=8, nz=None, h=0.0013, kernel="wendland/c2"):
+    """A periodic lattice of nx x ny (x nz: 3D) fluid particles of spacing 1e-3, no walls."""
+    dim = 2 if nz is None else 3
+    zr = "-0.5 0.5" if dim == 2 else f"0 {nz}"
+    return f"""
+units si
+dimension {dim}
+atom_style atomic
+boundary p p p
+lattice {"sq" if dim == 2 else "sc"} 1.0e-3
+region box block 0 {nx} 0 {ny} {zr}
+create_box 1 box
+create_atoms 1 box
+mass * {1000.0 * 1.0e-3 ** dim}
+plugin load {PLUGIN}
+pair_style sphgrid {kernel}
+pair_coeff * * tait 1000.0 10.0 7.0 mu 1.0e-3
+neighbor 1.0e-4 bin
+fix sph all sphgrid h {h}
+{"fix 2d all enforce2d" if dim == 2 else ""}
+run 1
+"""
+
+
+def wall_deck(layers, h=0.0013, kernel="wendland/c2"):
+    """8 x 8 fluid particles of spacing 1e-3 on `layers` rows of Adami wall,
+    periodic in x, a free surface above (2 spacings of empty box)."""
+    return f"""
+units si
+dimension 2
+atom_style atomic
+boundary p f p
+lattice sq 1.0e-3 origin 0.5 0.5 0
+region box block 0 8 -{layers} 10 -0.5 0.5
+create_box 1 box
+region wallr block INF INF -{layers} 0 INF INF
+region fluidr block INF INF 0 8 INF INF
+create_atoms 1 region wallr
+create_atoms 1 region fluidr
+group walls region wallr
+group fluid region fluidr
+mass * 1.0e-3
+plugin load {PLUGIN}
+pair_style sphgrid {kernel} wall walls adami noslip
+pair_coeff * * tait 1000.0 10.0 7.0 mu 1.0e-3
+neighbor 1.0e-4 bin
+fix sph fluid sphgrid h {h}
+fix 2d all enforce2d
+run 1
+"""
+
+
 MISSING = "missing argument"
 CASES = {
     # pair_style
@@ -110,6 +162,28 @@ CASES = {
     "fix-without-pair": (deck(tail="pair_style zero 0.003\npair_coeff * *\nrun 1"), "fix sphgrid needs pair_style sphgrid"),
     "fix-respa": (deck(tail="run_style respa 2 2\nrun 1"), "fix sphgrid does not support run_style respa"),
     "mass-unset": (deck().replace("mass * 1.0e-3", ""), "Not all per-type masses are set"),
+    # the support against LAMMPS's lists (Grid::check_box): the issue's h of 2.5 box lengths was
+    # LAMMPS's "Neighbor list overflow, boost neigh_modify one"
+    "box-h-above-box": (box_deck(h=0.02),
+                        "pair sphgrid: the support kappa h_max = 2 x 0.02 = 0.04 is too large for the neighbour lists: "
+                        "at the mean density of 64 particles in the box 0.008 x 0.008 a particle has about 5052 "
+                        "neighbours within kappa h_max + skin, 2526 of them in its half list: more than neigh_modify "
+                        "one 2000, so LAMMPS would stop with \"Neighbor list overflow\". The support is 5 times the "
+                        "periodic box length 0.008 in x: the kernel reaches around the box, a particle meets several "
+                        "images of each neighbour. Remedy: a smaller h (about h_max <= 0.01779 fits"),
+    "box-y": (box_deck(nx=16, ny=4, h=0.02), "The support is 10 times the periodic box length 0.004 in y"),
+    "box-3d": (box_deck(nx=6, ny=6, nz=6, h=0.005), "= 0.01 is too large for the neighbour lists: at the mean density of 216 particles in the box 0.006 x 0.006 x 0.006"),
+    # a wall thinner than the support (Walls::thickness_verdict): support 2.6 spacings, one layer
+    "wall-one-layer": (wall_deck(1),
+                       "pair sphgrid: wall group 'walls' is thinner than the support: 8 fluid particles have their "
+                       "kernel cut off behind the wall, e.g. atom 9 at (0.0005, 0.0005, 0), wall colour 0.212: along "
+                       "the wall normal its support reaches kappa hbar = 0.0026 from it, but the wall's deepest "
+                       "particle only 0.001, so the wall ends about 0.0011 (1.1 wall particle spacings of 0.001) short "
+                       "of the support's edge. Remedy: make the wall at least kappa h_max = 0.0026 thick, 3 layers of "
+                       "spacing 0.001"),
+    # two layers hold a support up to 3.25 spacings (D + 1.25 s >= rc): 3.26 is just outside
+    "wall-two-layers-just-too-thin": (wall_deck(2, h=0.00163), "is thinner than the support: 8 fluid particles"),
+    "wall-quintic": (wall_deck(2, kernel="quintic"), "along the wall normal its support reaches kappa hbar = 0.0039 from it"),
     # compute sphgrid/atom
     "compute-no-values": (deck(tail="compute s all sphgrid/atom\nrun 1"), "Illegal compute sphgrid/atom command: name one or more of rho, drho, p, h, neighbors, wsum"),
     "compute-value": (deck(tail="compute s all sphgrid/atom rho velocity\nrun 1"), "Unknown compute sphgrid/atom value 'velocity': use rho, drho, p, h, neighbors or wsum"),
@@ -141,3 +215,21 @@ def test_wall_group_inside_fix_group_warns(tmp_path):
     text = deck(pair="wendland/c2 wall walls adami noslip").replace("fix sph fluid sphgrid", "fix sph all sphgrid")
     r = run_lmp(text, tmp_path).ok()
     assert "WARNING: pair sphgrid: 24 particles of wall group 'walls' are also in the group of fix sphgrid" in r.out
+
+
+@pytest.mark.parametrize("nx,h,extra", [
+    (2, 0.0013, ""),       # a box of less than one support in x: the periodic images are summed (not an error)
+    (8, 0.0165, ""),       # h twice the box, 1721 half-list entries: just inside neigh_modify one 2000
+    (8, 0.02, "neigh_modify one 3789 page 100000\n"),    # the remedy the error names
+])
+def test_support_against_the_box_runs(nx, h, extra, tmp_path):
+    """The border of Grid::check_box: it refuses only lists LAMMPS could not hold."""
+    text = box_deck(nx=nx, h=h).replace("neighbor 1.0e-4 bin\n", "neighbor 1.0e-4 bin\n" + extra)
+    run_lmp(text, tmp_path).ok()
+
+
+@pytest.mark.parametrize("layers,h", [(2, 0.0013), (2, 0.00162), (3, 0.00195)])
+def test_wall_just_thick_enough_runs(layers, h, tmp_path):
+    """The border of the wall thickness check: n layers hold a support up to (n + 1.25) spacings;
+    the free surface above the fluid does not trip it."""
+    run_lmp(wall_deck(layers, h=h), tmp_path).ok()
