@@ -185,21 +185,26 @@ void FixSPHGridMove::motion(const double *x0i, double t, double *x, double *v) c
       x[k] = x0i[k] + vel[k] * s;
       v[k] = vel[k] * omega * c;
     }
-  } else {    // ROTATE: Rodrigues, r' = r cos + (a x r) sin + a (a . r)(1 - cos)
-    const double th = omega * tau, c = cos(th), s = sin(th);
+  } else {
     const double r[3] = {x0i[0] - point[0], x0i[1] - point[1], x0i[2] - point[2]};
-    const double ar = axis[0] * r[0] + axis[1] * r[1] + axis[2] * r[2];
-    const double axr[3] = {axis[1] * r[2] - axis[2] * r[1], axis[2] * r[0] - axis[0] * r[2],
-                           axis[0] * r[1] - axis[1] * r[0]};
     double d[3];
-    for (int k = 0; k < 3; k++) {
-      d[k] = r[k] * c + axr[k] * s + axis[k] * ar * (1.0 - c);
-      x[k] = point[k] + d[k];
-    }
+    rotate(r, omega * tau, d);
+    for (int k = 0; k < 3; k++) x[k] = point[k] + d[k];
     v[0] = omega * (axis[1] * d[2] - axis[2] * d[1]);
     v[1] = omega * (axis[2] * d[0] - axis[0] * d[2]);
     v[2] = omega * (axis[0] * d[1] - axis[1] * d[0]);
   }
+}
+
+// r rotated by the angle th about the unit axis (Rodrigues' formula:
+// r' = r cos + (a x r) sin + a (a . r)(1 - cos))
+void FixSPHGridMove::rotate(const double *r, double th, double *out) const
+{
+  const double c = cos(th), s = sin(th);
+  const double ar = axis[0] * r[0] + axis[1] * r[1] + axis[2] * r[2];
+  const double axr[3] = {axis[1] * r[2] - axis[2] * r[1], axis[2] * r[0] - axis[0] * r[2],
+                         axis[0] * r[1] - axis[1] * r[0]};
+  for (int k = 0; k < 3; k++) out[k] = r[k] * c + axr[k] * s + axis[k] * ar * (1.0 - c);
 }
 
 void FixSPHGridMove::variable_velocity(double *v)
@@ -266,12 +271,10 @@ void FixSPHGridMove::set_arrays(int i)
   } else if (style == WIGGLE) {
     for (int k = 0; k < 3; k++) x0[i][k] = xu[k] - vel[k] * sin(omega * tau);
   } else {    // the inverse rotation: the same path at -tau from here
-    const double c = cos(-omega * tau), s = sin(-omega * tau);
     const double r[3] = {xu[0] - point[0], xu[1] - point[1], xu[2] - point[2]};
-    const double ar = axis[0] * r[0] + axis[1] * r[1] + axis[2] * r[2];
-    const double axr[3] = {axis[1] * r[2] - axis[2] * r[1], axis[2] * r[0] - axis[0] * r[2],
-                           axis[0] * r[1] - axis[1] * r[0]};
-    for (int k = 0; k < 3; k++) x0[i][k] = point[k] + r[k] * c + axr[k] * s + axis[k] * ar * (1.0 - c);
+    double d[3];
+    rotate(r, -omega * tau, d);
+    for (int k = 0; k < 3; k++) x0[i][k] = point[k] + d[k];
   }
 }
 

@@ -55,6 +55,7 @@ class FixSPHGridMove : public Fix {
   double now() const;
   // position (unwrapped) and velocity of an atom of x0 at time t (closed forms)
   void motion(const double *x0i, double t, double *x, double *v) const;
+  void rotate(const double *r, double angle, double *out) const;
   void variable_velocity(double *v);
 };
 

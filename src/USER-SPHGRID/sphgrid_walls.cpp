@@ -167,14 +167,12 @@ void Walls::moments(const Model &model, NeighList *list, const double *h)
   });
 }
 
-// the fluid particles' wall colour (column 0) and m (columns 1-3)
-template <int DIM, class SHAPE>
-void Walls::moment_pairs(const Model &model, NeighList *list, const double *h)
+// body(w, fl, d, rsq, hbar, rc) for the wall-fluid pairs of the list inside their
+// support whose fluid particle this rank sums for (d = x_w - x_fl)
+template <class BODY> void Walls::wall_fluid_pairs(NeighList *list, const double *h, double kappa, BODY &&body)
 {
-  using KE = KernelEval<DIM, SHAPE>;
   double **x = atom->x;
-  const int *mask = atom->mask, *type = atom->type;
-  const double *rmass = atom->rmass, *mass = atom->mass;
+  const int *mask = atom->mask;
   const int nlocal = atom->nlocal, newton_pair = force->newton_pair;
   const int *ilist = list->ilist, *numneigh = list->numneigh;
   for (int ii = 0; ii < list->inum; ii++) {
@@ -188,14 +186,26 @@ void Walls::moment_pairs(const Model &model, NeighList *list, const double *h)
       if (!(newton_pair || fl < nlocal)) continue;
       const double d[3] = {x[w][0] - x[fl][0], x[w][1] - x[fl][1], x[w][2] - x[fl][2]};
       const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      const double hbar = 0.5 * (h[i] + h[j]), rc = SHAPE::kappa * hbar;
+      const double hbar = 0.5 * (h[i] + h[j]), rc = kappa * hbar;
       if (rsq >= rc * rc) continue;
-      const double vw = (rmass ? rmass[w] : mass[type[w]]) / model.material[type[w]].rho0;
-      const double vW = vw * KE::w(sqrt(rsq), 1.0 / hbar);
-      sum[fl][0] += vW;
-      for (int k = 0; k < 3; k++) sum[fl][1 + k] += vW * d[k];
+      body(w, fl, d, rsq, hbar, rc);
     }
   }
+}
+
+// the fluid particles' wall colour (column 0) and m (columns 1-3)
+template <int DIM, class SHAPE>
+void Walls::moment_pairs(const Model &model, NeighList *list, const double *h)
+{
+  using KE = KernelEval<DIM, SHAPE>;
+  const int *type = atom->type;
+  const double *rmass = atom->rmass, *mass = atom->mass;
+  wall_fluid_pairs(list, h, SHAPE::kappa, [&](int w, int fl, const double *d, double rsq, double hbar, double) {
+    const double vw = (rmass ? rmass[w] : mass[type[w]]) / model.material[type[w]].rho0;
+    const double vW = vw * KE::w(sqrt(rsq), 1.0 / hbar);
+    sum[fl][0] += vW;
+    for (int k = 0; k < 3; k++) sum[fl][1 + k] += vW * d[k];
+  });
 }
 
 // g into columns 1-3 of the owned fluid particles (0 where f is not checked)
@@ -231,37 +241,21 @@ void Walls::depths(const Model &model, NeighList *list, const double *h)
 template <int DIM, class SHAPE>
 void Walls::depth_pairs(const Model &model, NeighList *list, const double *h)
 {
-  double **x = atom->x;
-  const int *mask = atom->mask, *type = atom->type;
+  const int *type = atom->type;
   const double *rmass = atom->rmass, *mass = atom->mass;
-  const int nlocal = atom->nlocal, newton_pair = force->newton_pair;
-  const int *ilist = list->ilist, *numneigh = list->numneigh;
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = ilist[ii];
-    const bool wi = mask[i] & bit;
-    const int *jlist = list->firstneigh[i];
-    for (int jj = 0; jj < numneigh[i]; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      if (wi == (bool) (mask[j] & bit)) continue;
-      const int w = wi ? i : j, fl = wi ? j : i;
-      if (!(newton_pair || fl < nlocal)) continue;
-      double *s = sum[fl];
-      if (s[1] == 0.0 && s[2] == 0.0 && s[3] == 0.0) continue;    // not checked
-      const double d[3] = {x[w][0] - x[fl][0], x[w][1] - x[fl][1], x[w][2] - x[fl][2]};
-      const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      const double rc = SHAPE::kappa * 0.5 * (h[i] + h[j]);
-      if (rsq >= rc * rc) continue;
-      const double depth = d[0] * s[1] + d[1] * s[2] + d[2] * s[3];
-      const double spacing = pow((rmass ? rmass[w] : mass[type[w]]) / model.material[type[w]].rho0, 1.0 / DIM);
-      const double margin = depth + (1.0 + LAYER_SLACK) * spacing - rc;
-      if (margin > s[4]) {
-        s[4] = margin;
-        s[5] = depth;
-        s[6] = spacing;
-        s[7] = rc;
-      }
+  wall_fluid_pairs(list, h, SHAPE::kappa, [&](int w, int fl, const double *d, double, double, double rc) {
+    double *s = sum[fl];
+    if (s[1] == 0.0 && s[2] == 0.0 && s[3] == 0.0) return;    // not checked
+    const double depth = d[0] * s[1] + d[1] * s[2] + d[2] * s[3];
+    const double spacing = pow((rmass ? rmass[w] : mass[type[w]]) / model.material[type[w]].rho0, 1.0 / DIM);
+    const double margin = depth + (1.0 + LAYER_SLACK) * spacing - rc;
+    if (margin > s[4]) {
+      s[4] = margin;
+      s[5] = depth;
+      s[6] = spacing;
+      s[7] = rc;
     }
-  }
+  });
 }
 
 void Walls::thickness_verdict(const Model &model)

@@ -97,6 +97,7 @@ namespace SPHGrid {
     double **sum;      // NSUM per particle
     double **vwall;    // wall velocity seen by the viscous term
     int nmax;
+    template <class BODY> void wall_fluid_pairs(NeighList *, const double *h, double kappa, BODY &&);
     template <int DIM, class SHAPE> void moment_pairs(const Model &, NeighList *, const double *h);
     template <int DIM, class SHAPE> void depth_pairs(const Model &, NeighList *, const double *h);
     template <int DIM, class SHAPE>
