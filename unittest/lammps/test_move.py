@@ -178,6 +178,7 @@ BAD = {
     "z-2d": ("fix m a sphgrid/move linear 0 0 1", "the z component 1 must be 0 in a 2d simulation"),
     "not-a-variable": ("fix m a sphgrid/move variable vx NULL NULL", "'vx' is neither v_name nor NULL"),
     "missing-variable": ("fix m a sphgrid/move variable v_nope NULL NULL\nrun 1", "variable nope does not exist"),
+    "respa": ("fix m a sphgrid/move linear 1 0 0\nrun_style respa 2 2\nrun 1", "does not support run_style respa"),
     "atom-variable": ("variable w atom x\nfix m a sphgrid/move variable v_w NULL NULL\nrun 1",
                       "variable w must be equal-style"),
 }
