@@ -485,7 +485,7 @@ void PairSPHGrid::diffusion_state()
     stage = COMM_GRADIENT;
     comm->forward_comm(this, dim);
   } else if (diffusion.kind() == Diffusion::FOURTAKAS)
-    diffusion.hydrostatic_gradient(nall, dim, model, set.walls.accel, walls.groupbit(), G);
+    diffusion.hydrostatic_gradient(nall, dim, model, set.walls.accel, walls.groupbit(), fix->rho(), G);
 }
 
 /* ----------------------------------------------------------------------

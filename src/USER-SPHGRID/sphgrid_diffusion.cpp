@@ -84,12 +84,18 @@ void Diffusion::finish_gradient(int nlocal, int nall, int dim, int wallbit, doub
 }
 
 void Diffusion::hydrostatic_gradient(int n, int dim, const Model &model, const double *accel, int wallbit,
-                                     double *const *G) const
+                                     const double *rho, double *const *G) const
 {
   const int *type = atom->type, *mask = atom->mask;
   for (int i = 0; i < n; i++) {
     const Material &m = model.material[type[i]];
-    const double f = (wallbit && (mask[i] & wallbit)) ? 0.0 : m.rho0 / (m.c0 * m.c0);
+    // rho / c^2 at rho_i: rho/c0^2 for the linear law; for Tait
+    // c^2 = c0^2 (rho/rho0)^(gamma-1), so rho/c^2 = (rho0/c0^2) x^2 / x^gamma, x = rho/rho0
+    double f = 0.0;
+    if (!(wallbit && (mask[i] & wallbit))) {
+      const double x = rho[i] / m.rho0;
+      f = (m.eos == Material::TAIT ? m.rho0 * x * x / m.gamma_power(x) : rho[i]) / (m.c0 * m.c0);
+    }
     for (int k = 0; k < dim; k++) G[k][i] = f * accel[k];
   }
 }

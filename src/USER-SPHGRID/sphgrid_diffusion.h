@@ -14,13 +14,17 @@
                 Commun. 181 (2010) 532, eq. 5-6; Antuono, Colagrossi &
                 Marrone, Comput. Phys. Commun. 183 (2012) 2570, eq. 10:
                 exact for a linear density field, such as the hydrostatic one
-     fourtakas  G = rho0 g / c0^2, the gradient of the hydrostatic density for
-                the body acceleration g (pair_style sphgrid accel): Fourtakas,
-                Dominguez, Vacondio & Rogers, Comput. Fluids 190 (2019) 346,
-                eq. 20-21, whose rho^H_ji = rho0 [(1 + rho0 g z_ji / B)^(1/gamma) - 1]
-                this linearises (exact for the linear EOS); for Tait the two
-                differ by rho0 (gamma - 1)/2 (g z_ji / c0^2)^2, which for a pair
-                (|z_ji| < 2h) and c0^2 >= 100 g H is below 1.2e-3 (h/H)^2 rho0
+     fourtakas  G_i = rho_i g / c_i^2 (c_i^2 = dp/drho at rho_i), the local
+                gradient of the hydrostatic density for the body acceleration
+                g (pair_style sphgrid accel), which dp = rho g . dx and
+                dp = c^2 drho give: Fourtakas, Dominguez, Vacondio & Rogers,
+                Comput. Fluids 190 (2019) 346, eq. 20-21. Their
+                rho^H_ji = rho0 [(1 + rho0 g z_ji / B)^(1/gamma) - 1] is the
+                same gradient taken at the free surface (rho = rho0); taken at
+                rho_i instead, the pair's bracket below is the trapezoidal
+                rule's error of the hydrostatic profile, O((g r / c^2)^3) rho,
+                at every depth (with rho0 / c0^2 the floor of a Tait column
+                at c0^2 = 100 g H sees a gradient 4.7 % too small)
    Sign: with grad_i W_ij = F (x_i - x_j), F < 0, a pair adds
      -2 D hbar [(rho_j - rho_i) + 1/2 (G_i + G_j) . (x_i - x_j)] F V_j
    to i and the opposite times V_i to j (the term conserves sum_i V_i drho_i).
@@ -81,8 +85,8 @@ namespace SPHGrid {
     // mass where the volume column is 1 / rho; det L^-1 is tested at the
     // true volumes, G does not depend on it)
     void finish_gradient(int nlocal, int nall, int dim, int wallbit, double *const *G, double vscale = 1.0);
-    // Fourtakas: G_i = rho0 g / c0^2 of i's material, for i < n
-    void hydrostatic_gradient(int n, int dim, const Model &, const double *accel, int wallbit,
+    // Fourtakas: G_i = rho_i g / c^2(rho_i) of i's material, for i < n
+    void hydrostatic_gradient(int n, int dim, const Model &, const double *accel, int wallbit, const double *rho,
                               double *const *G) const;
 
    private:

@@ -1,10 +1,13 @@
 """The optional terms of issue #17 against exact results.
 
 Density diffusion (pair_style sphgrid diffusion, sphgrid_diffusion.h):
-- fourtakas leaves a hydrostatic (linear) density field alone exactly, and
-  antuono leaves any linear field alone exactly (its renormalised gradient is
-  exact for a linear field), where molteni does not (at a free boundary the
-  kernel is cut and its term is of the size of the gradient);
+- antuono leaves any linear field alone exactly (its renormalised gradient
+  is exact for a linear field), where molteni does not (at a free boundary
+  the kernel is cut and its term is of the size of the gradient);
+- fourtakas's rate is its formula with the local hydrostatic gradient
+  G_i = rho_i g / c_i^2 (linear and Tait laws), and on the exact hydrostatic
+  profile of either law it is the trapezoidal rule's error, s^2/12 of
+  molteni's pair terms (s = g.r / c^2);
 - every model conserves sum_i V_i drho_i (the pair terms are antisymmetric).
 Particle shifting (pair_style sphgrid shifting sun A, sphgrid_shifting.h):
 - the shift of one displaced particle in a lattice equals the formula of Sun
@@ -37,7 +40,7 @@ def scatter(inst, name, values, count=1):
     inst.scatter(name, 1, count, a.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
 
 
-def slab_deck(dim, n, pair, boundary, hdx=1.3, perturb=0.0, ntypes=1, masses=None, seed=4):
+def slab_deck(dim, n, pair, boundary, hdx=1.3, perturb=0.0, ntypes=1, masses=None, seed=4, eos="linear"):
     """n^dim particles of spacing DX; free boundaries where boundary says f
     (the box then reaches 3 spacings past the particles)."""
     lat = "sq" if dim == 2 else "sc"
@@ -71,7 +74,7 @@ create_atoms 1 region fill
         lines += f"set type 1 type/fraction 2 0.5 {seed}\n"
     lines += f"""
 pair_style sphgrid wendland/c2 {pair}
-pair_coeff * * linear {RHO0} {C0}
+pair_coeff * * {eos} {RHO0} {C0}{" 7.0" if eos == "tait" else ""}
 neighbor {0.1 * hdx * DX} bin
 fix sph all sphgrid h {hdx * DX}
 """
@@ -89,36 +92,137 @@ def drho_of(lmp, dim, n, pair, boundary, rho_of_x, perturb=0.15, **kw):
 
 
 @pytest.mark.parametrize("dim", [2, 3])
-def test_fourtakas_and_antuono_keep_a_linear_density(dim):
-    # rho = rho0 (1 + g.x / c0^2), the hydrostatic density of the linear EOS
-    # for the body acceleration g, steep enough that molteni's term at the cut
-    # kernel of the free boundary is large. In fourtakas's and antuono's
-    # bracket (rho_j - rho_i) - G.(x_j - x_i) the two parts cancel exactly but
-    # for rounding, ~4 eps rho0 per pair against molteni's |G| r >= |G| dx/2:
-    # their drho must be below 8 eps rho0 / (|G| dx) times molteni's largest,
-    # times the neighbours (~ (2 kappa hdx)^dim) for the sum's rounding.
+def test_antuono_keeps_a_linear_density(dim):
+    # rho = rho0 (1 + G.x), steep enough that molteni's term at the cut kernel
+    # of the free boundary is large. In antuono's bracket
+    # (rho_j - rho_i) - G.(x_j - x_i) the two parts cancel exactly but for
+    # rounding, ~4 eps rho0 per pair against molteni's |G| r >= |G| dx/2: its
+    # drho must be below 8 eps rho0 / (|G| dx) times molteni's largest, times
+    # the neighbours (~ (2 kappa hdx)^dim) for the sum's rounding.
     n = 10 if dim == 2 else 7
-    g = np.zeros(3)
-    g[dim - 1] = -1.0e3                       # |G| = rho0 g / c0^2 = 1e4 kg/m^4: 10 % of rho0 over the slab
-    G = RHO0 * g / C0**2
+    G = np.zeros(3)
+    G[dim - 1] = -1.0e4                       # kg/m^4: 10 % of rho0 over the slab
     boundary = "p f p" if dim == 2 else "p p f"
-    accel = " ".join(str(v) for v in g)
 
     def field(x):
         return RHO0 + x @ G
 
     res = {}
-    for model in ("molteni", "fourtakas", "antuono"):
+    for model in ("molteni", "antuono"):
         with new_lammps() as inst:
-            extra = f"diffusion {model} 0.1" + (f" accel {accel}" if model == "fourtakas" else "")
-            res[model] = drho_of(inst, dim, n, extra, boundary, field)[1]
+            res[model] = drho_of(inst, dim, n, f"diffusion {model} 0.1", boundary, field)[1]
     big = np.abs(res["molteni"]).max()
     assert big > 0.0, "molteni must see the cut kernel: the test needs a non-zero reference"
     nneigh = (2 * 2 * 1.3 + 1) ** dim
     bound = 8 * EPS * RHO0 / (np.linalg.norm(G) * DX) * big * nneigh
-    assert np.abs(res["fourtakas"]).max() <= bound
     assert np.abs(res["antuono"]).max() <= bound
     assert bound < 1e-6 * big     # the bound is far below what molteni gives
+
+
+def hydrostatic_rho(eos, gx):
+    """The exact hydrostatic density of the law for the potential gx = g.x
+    (rho0 at gx = 0): dp = rho g.dx with dp = c^2 drho, c^2 = c0^2 for the
+    linear law and c0^2 (rho/rho0)^(gamma-1) for Tait (gamma 7)."""
+    if eos == "linear":
+        return RHO0 * np.exp(gx / C0**2)
+    return RHO0 * (1.0 + 6.0 * gx / C0**2) ** (1.0 / 6.0)
+
+
+def diffusion_pairs(x, rho, dim, h, box, periodic, G=None):
+    """Per pair (i < j inside the support of Wendland C2, h one for all, the
+    minimum image along the periodic axes): i, j, x_i - x_j, F = dW/dr / r,
+    and the bracket of sphgrid_diffusion.h, (rho_j - rho_i) + (G_i + G_j)/2 .
+    (x_i - x_j) (molteni's with G None)."""
+    n = len(x)
+    ii, jj = np.triu_indices(n, 1)
+    d = x[ii, :dim] - x[jj, :dim]
+    for k in range(dim):
+        if periodic[k]:
+            d[:, k] -= box[k] * np.round(d[:, k] / box[k])
+    r = np.sqrt((d**2).sum(axis=1))
+    keep = r < 2.0 * h
+    ii, jj, d, r = ii[keep], jj[keep], d[keep], r[keep]
+    _, F = wendland_c2(dim, r, h)
+    b = rho[jj] - rho[ii]
+    if G is not None:
+        b = b + 0.5 * ((G[ii, :dim] + G[jj, :dim]) * d).sum(axis=1)
+    return ii, jj, F, b
+
+
+@pytest.mark.parametrize("dim,eos", [(2, "linear"), (2, "tait"), (3, "tait")])
+def test_fourtakas_is_its_formula_with_the_local_hydrostatic_gradient(dim, eos):
+    # v = 0: drho is the diffusion alone,
+    #   drho_i = sum_j -2 delta c0 h b_ij F_ij V_j,  drho_j -= the same with V_i,
+    # b the bracket with G_i = rho_i g / c_i^2 (sphgrid_diffusion.h), on a
+    # perturbed slab with free top and bottom and a density that is neither
+    # uniform nor hydrostatic. The plugin's sum and the one here differ by the
+    # rounding of the sums: eps times the sum of |terms| times the neighbours
+    # (margin 10). Then, on the exact hydrostatic profile of the law, every
+    # pair's bracket is the trapezoidal rule's error of the profile,
+    # -(x_j - x_i)^3 G''/12: for rho ~ (1 + b y)^(1/k) (Tait, k = gamma - 1;
+    # the exponential of the linear law is k -> 0) G''/G = (k-1)(2k-1) (G/rho)^2,
+    # so |b| <= c s^2/12 (1 + s) |rho_j - rho_i|, s = |g.(x_j - x_i)| / c^2 < 0.1,
+    # c = (k-1)(2k-1): 1 (linear), 55 (gamma 7). drho_i is below
+    # c (s_max^2/12)(1 + s_max) times the sum of molteni's |terms|.
+    n = 10 if dim == 2 else 6
+    hdx, delta = 1.3, 0.1
+    h = hdx * DX
+    g = np.zeros(3)
+    g[dim - 1] = -1.0e3
+    boundary = "p f p" if dim == 2 else "p p f"
+    periodic = [True] * 3
+    periodic[dim - 1] = False
+    box = np.array([n * DX] * 3)
+    accel = " ".join(str(v) for v in g)
+    rng = np.random.default_rng(11)
+    nneigh = (2 * 2 * hdx + 1) ** dim
+
+    def local_G(rho):
+        c2 = C0**2 if eos == "linear" else C0**2 * (rho / RHO0) ** 6
+        return (rho / c2)[:, None] * g[None, :]
+
+    def predicted(x, rho, G):
+        V = RHO0 * DX**dim / rho
+        ii, jj, F, b = diffusion_pairs(x, rho, dim, h, box, periodic, G)
+        a = -2.0 * delta * C0 * h * b * F
+        out = np.zeros(len(x))
+        np.add.at(out, ii, V[jj] * a)
+        np.add.at(out, jj, -V[ii] * a)
+        size = np.zeros(len(x))
+        np.add.at(size, ii, np.abs(V[jj] * a))
+        np.add.at(size, jj, np.abs(V[ii] * a))
+        return out, size
+
+    for profile in ("noisy", "hydrostatic"):
+        with new_lammps() as inst:
+            def field(x):
+                rho = hydrostatic_rho(eos, x @ g)
+                if profile == "noisy":
+                    rho = rho * (1.0 + 0.01 * rng.standard_normal(len(x)))
+                return rho
+
+            commands(inst, slab_deck(dim, n, f"diffusion fourtakas {delta} accel {accel}", boundary,
+                                     hdx=hdx, perturb=0.15, eos=eos))
+            x = gather(inst, "x", 3)
+            rho = field(x)
+            scatter(inst, "d_rho", rho)
+            inst.command("run 0")
+            drho = gather(inst, "d_drho")
+        expected, size = predicted(x, rho, local_G(rho))
+        if profile == "noisy":
+            assert np.abs(expected).max() > 1e-3 * size.max()
+            assert np.abs(drho - expected).max() <= 10 * EPS * nneigh * size.max()
+        else:
+            s_max = np.abs(g).max() * 2.0 * h / C0**2 * (1.0 if eos == "linear" else (rho.min() / RHO0) ** -6)
+            assert s_max < 0.1
+            _, molteni = predicted(x, rho, None)
+            c = 1.0 if eos == "linear" else 5.0 * 11.0
+            bound = c * (s_max**2 / 12.0) * (1.0 + s_max) * molteni + 10 * EPS * nneigh * size.max()
+            assert np.all(np.abs(drho) <= bound)
+            # the constant G = rho0 g / c0^2 of the surface leaves much more
+            const = np.tile(RHO0 / C0**2 * g, (len(x), 1))
+            old, _ = predicted(x, rho, const)
+            assert np.abs(old).max() > 10 * np.abs(drho).max()
 
 
 @pytest.mark.parametrize("model", ["molteni", "antuono", "fourtakas"])
