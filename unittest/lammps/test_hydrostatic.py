@@ -29,15 +29,25 @@ above each particle (python/sphgrid/hydrostatic.py derives it).
   amplitude, sqrt(2) times its RMS: B_ac = 2 cfac sqrt(E_k) T / (pi tavg)
   (with the window's E_k: 0.2 to 0.4 % of rho0 g H here). On top of it the
   systematic offset the discrete column settles at:
-  p = p_exact (rho / rho_n)^2 / (1 - eps) (the tool's docstring), eps = 0.0026
-  the square lattice's error of the kernel gradient's moment (Wendland C2,
-  h = 1.5 dx); rho_n = rho with the compressed start, so the offset is
-  eps s / H, at most 0.26 %; rho_n = rho0 with start lattice, so it is
-  2 (g H / c0^2) (s / H)^2 + eps s / H, 2.2 % at the floor. The tests check the
+  p = p_exact (rho / rho_n)^2 / (1 - eps) (the tool's docstring), eps the
+  square lattice's error of the kernel gradient's moment, computed here for
+  the run's h (:func:`lattice_eps`, Wendland C2: 0.0008 at the deck's
+  h = 2 dx, 0.0026 at h = 1.5 dx); rho_n = rho with the compressed start, so
+  the offset is eps s / H, at most 0.08 % (0.26 %); rho_n = rho0 with start
+  lattice, so it is 2 (g H / c0^2) (s / H)^2 + eps s / H, 2.1 % at the floor. The tests check the
   deep particles' window mean against the mean of that offset within B_ac, and
   their window RMS against the offset's RMS plus B_ac (measured: the mean
-  0.3 to 0.6 B_ac off, the RMS at 0.6 to 0.9 of its bound; the lattice
+  0.2 to 0.6 B_ac off, the RMS at 0.55 to 0.9 of its bound; the lattice
   start's mean offset, 1.1 %, is 2.7 B_ac).
+- h = 1.5 dx (BASE) for all but the last test: the bounds and figures above
+  are those of h = 1.5 dx, the deck's default until it became 2 dx (the
+  README, "Where the error sits"). At N = 10, h = 2 dx has a support of
+  4 dx = 0.4 H: the kinetic energy is ten times larger (1.1e-5 against
+  1.7e-6), B_ac 0.0075, and the lattice start's offset only 1.4 B_ac; the two
+  particles of the top row next to the side walls settle into the corners
+  by 0.245 dx (molteni 0.29 dx), at the 0.25 dx bound of every particle.
+  test_the_deck_default_h_2dx runs the deck's default h with the bounds that
+  hold there (the displacements of the deep particles).
 """
 
 import math
@@ -50,13 +60,25 @@ from sphgrid import hydrostatic, runner
 from sphgrid.particles import read_dumps
 
 DECK = runner.repo_root() / "examples" / "hydrostatic" / "in.hydrostatic"
-BASE = {"N": 10, "tend": 2.0, "dumpdt": 1.0, "tavg": 1.0, "windt": 0.05}
-EPS_LATTICE = 0.0026      # 1 - sum_j (y_j - y_i) dW_ij/dy_j dx^2: Wendland C2, h = 1.5 dx, square lattice
+BASE = {"N": 10, "hdx": 1.5, "tend": 2.0, "dumpdt": 1.0, "tavg": 1.0, "windt": 0.05}   # hdx None: the deck's
+
+
+def lattice_eps(hdx, n=12):
+    """eps = 1 - sum_j (y_j - y_i) dW_ij/dy_i dx^2 over the square lattice of spacing dx (j != i)
+    for Wendland C2 in 2D, W = 7 / (4 pi h^2) (1 - q/2)^4 (2 q + 1), q = r / h, support 2 h (the
+    integral's moment is 1): 0.0026 at h = 1.5 dx, 0.0008 at h = 2 dx."""
+    k = np.arange(-n, n + 1, dtype=float)
+    x, y = (a.ravel() for a in np.meshgrid(k, k))
+    r = np.hypot(x, y)
+    x, y, r = x[r > 0], y[r > 0], r[r > 0]
+    q = r / hdx
+    dwdq = np.where(q < 2.0, 7.0 / (4.0 * math.pi * hdx ** 2) * (-5.0 * q) * (1.0 - q / 2.0) ** 3, 0.0)
+    return 1.0 - np.sum(y * dwdq / hdx * (-y) / r)   # y = y_j - y_i, dW_ij/dy_i = W'(q) / h (y_i - y_j) / r
 
 
 def run(tmp_path, np_=1, **variables):
-    r = run_lmp(DECK.read_text(), tmp_path, np_=np_, timeout=300,
-                variables={"plugin": PLUGIN, **BASE, **variables})
+    variables = {k: v for k, v in {**BASE, **variables}.items() if v is not None}
+    r = run_lmp(DECK.read_text(), tmp_path, np_=np_, timeout=300, variables={"plugin": PLUGIN, **variables})
     r.ok()
     text = (tmp_path / "log.lammps").read_text()
     return text, hydrostatic.analyse(text, tmp_path / "hydrostatic.dump", tmp_path / "hydrostatic.ke",
@@ -69,7 +91,8 @@ def predicted_offset(r, start):
     p = r["params"]
     s = np.array([q["depth"] for q in r["row_profile"] if q["depth"] * p["H"] > r["depth_min"]])
     e = p["g"] * p["H"] / p["c0"] ** 2
-    return EPS_LATTICE * s + (2.0 * e * s * s if start == "lattice" else 0.0)
+    assert p["kernel"] == "wendland/c2"
+    return lattice_eps(p["hdx"]) * s + (2.0 * e * s * s if start == "lattice" else 0.0)
 
 
 def acoustic_bound(r):
@@ -178,3 +201,27 @@ def test_antuono_is_not_molteni_at_dx_0_1_m(tmp_path):
     _, r_a = run(tmp_path / "antuono", diffusion="antuono", delta=0.1, tend=0.5, tavg=0.25, dumpdt=0.1)
     _, r_m = run(tmp_path / "molteni", diffusion="molteni", delta=0.1, tend=0.5, tavg=0.25, dumpdt=0.1)
     assert (tmp_path / "antuono" / "hydrostatic.ke").read_text() != (tmp_path / "molteni" / "hydrostatic.ke").read_text()
+
+
+def test_the_deck_default_h_2dx(tmp_path):
+    """The deck's default h = 2 dx (examples/hydrostatic/README.md: at N = 40 the lattice does
+    not rearrange, and the largest error is below 0.5 % with the terms on): the start is
+    p_exact to round-off, eps is 0.0008, the kinetic energy below a tenth of the start's
+    elastic energy and the pressure within the bounds of check_pressure (measured: the mean
+    0.33 B_ac off, the RMS at 0.54 of its bound). The particles deeper than the support move
+    by a small fraction of a spacing (measured 0.03 dx): bound 0.25 dx; the two top corner
+    particles, within the support of the surface, settle into the corners by 0.245 dx here
+    (0.21 to 0.31 dx at N = 40 to t = 20 sqrt(H/g), README's table) and are not bounded."""
+    text, r = run(tmp_path, hdx=None)
+    p = r["params"]
+    assert p["hdx"] == 2.0 and lattice_eps(p["hdx"]) == pytest.approx(0.0008, abs=5e-5)
+    dumps = read_dumps(tmp_path / "hydrostatic.dump")
+    start, last = dumps[0], dumps[-1]
+    pw = hydrostatic.weight_pressure(start["y"], p["mass"], p["W"], p["dx"], p["g"])
+    assert np.abs(start["d_p"] - pw).max() < 1e-9 * p["rho0"] * p["g"] * p["H"]
+    assert r["ke"]["Ek_max"] < 0.1 * p["g"] * p["H"] / (3.0 * p["c0"] ** 2)
+    assert abs(r["surface"]["change_dx"]) < 0.25
+    deep = pw / (p["rho0"] * p["g"]) > r["depth_min"]
+    disp = hydrostatic.displacements(start["x"], start["y"], last["x"], last["y"]) / p["dx"]
+    assert deep.sum() == 6 * 20 and disp[deep].max() < 0.25
+    check_pressure(r)
