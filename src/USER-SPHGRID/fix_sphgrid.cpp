@@ -41,6 +41,7 @@
 #include "pair.h"
 #include "sphgrid_checks.h"
 #include "sphgrid_model.h"
+#include "sphgrid_shifting.h"
 #include "sphgrid_terms.h"
 #include "update.h"
 
@@ -207,7 +208,7 @@ double *FixSPHGrid::shift_velocity()
   if (atom->nmax > nmax_shift) {
     nmax_shift = atom->nmax;
     memory->destroy(vshift);
-    memory->create(vshift, 6 * nmax_shift, "sphgrid:vshift");
+    memory->create(vshift, SPHGrid::Shifting::NSTATE * nmax_shift, "sphgrid:vshift");
   }
   return vshift;
 }
@@ -366,8 +367,8 @@ bool FixSPHGrid::check_due() const
 
 /* ----------------------------------------------------------------------
    half a kick of v, then with drift the drift of x by a whole step
-   (rho: advance_density), with shifting by dt (v + u_s) and v corrected by
-   dt (u_s . grad) v; with check, the state checks of every atom in
+   (rho: advance_density), with shifting by dt (v + u_s), v corrected by
+   dt (u_s . grad) v and rho by dt u_s . grad rho; with check, the state checks of every atom in
    the same pass, their bits or-ed (0: every check passed). In 2d only x and
    y move and v_z is kept 0, so that fix enforce2d is not needed.
 ------------------------------------------------------------------------- */
@@ -400,6 +401,8 @@ int FixSPHGrid::half_step(const StateCheck failed)
 {
   double *const x = &atom->x[0][0], *const v = &atom->v[0][0];
   const double *const us = vshift;
+  constexpr int NS = SPHGrid::Shifting::NSTATE;
+  double *const rho_ = rho();
   const double *const f = &atom->f[0][0];
   const double *rmass = atom->rmass, *mass = atom->mass;
   const int *type = atom->type, *mask = atom->mask;
@@ -424,10 +427,12 @@ int FixSPHGrid::half_step(const StateCheck failed)
     for (int k = 0; k < DIM; k++) {
       // with the shift, the velocity of the flow at the particle's new place
       // (Taylor series: v += dt (u_s . grad) v)
-      const double vk = v[3 * i + k] + dtfm * f[3 * i + k] + (SHIFT ? dtx * us[6 * i + 3 + k] : 0.0);
+      const double vk = v[3 * i + k] + dtfm * f[3 * i + k] + (SHIFT ? dtx * us[NS * i + 3 + k] : 0.0);
       v[3 * i + k] = vk;
-      if (DRIFT) x[3 * i + k] += dtx * (SHIFT ? vk + us[6 * i + k] : vk);
+      if (DRIFT) x[3 * i + k] += dtx * (SHIFT ? vk + us[NS * i + k] : vk);
     }
+    // and the density of the flow at the new place (rho += dt u_s . grad rho)
+    if (SHIFT) rho_[i] += dtx * us[NS * i + 6];
     if (DIM == 2) v[3 * i + 2] = in ? 0.0 : v[3 * i + 2];
     if (CHECK) bad |= failed(i);
   }

@@ -82,7 +82,7 @@ class FixSPHGrid : public Fix {
   bigint density_step;    // the step whose density advance is due, or -1
   bigint checked_step;    // the last step whose state final_integrate() checked
   bool shifting;
-  double *vshift;         // u_s[6 i + k] and (u_s . grad) v[6 i + 3 + k] of the local atoms
+  double *vshift;         // u_s, (u_s . grad) v and u_s . grad rho of the local atoms (Shifting::NSTATE per atom)
   int nmax_shift;
 
   void warn_if_above_limits(const char *);

@@ -498,7 +498,7 @@ void PairSPHGrid::shift()
 {
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost, dim = domain->dimension;
   shifting.sums.grow(nall);
-  columns.volume_columns(nall, fix->rho(), false, false, model, walls.groupbit());
+  columns.volume_columns(nall, fix->rho(), true, false, model, walls.groupbit());
   shifting_sums();
   if (force->newton_pair) {
     stage = COMM_SHIFTSUM;

@@ -45,7 +45,7 @@ int Columns::used_set(bool artificial, bool walls, int dim, int optional)
         used = walls;
         break;
       case CRHO:
-        used = optional & DIFFUSION;
+        used = optional & (DIFFUSION | SHIFTING);
         break;
       case CVOL:
         used = optional & (DIFFUSION | SHIFTING);

@@ -151,7 +151,7 @@ namespace SPHGrid {
   // owners' shares of the ghosts' sums come by reverse communication.
   class SumColumns : protected Pointers {
    public:
-    static constexpr int NMAX = 25;
+    static constexpr int NMAX = 28;
     SumColumns(class LAMMPS *lmp, const char *name);
     ~SumColumns() override;
     void grow(int n);

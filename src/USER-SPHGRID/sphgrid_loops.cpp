@@ -347,14 +347,16 @@ template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_density_gradie
    the sums of particle shifting (sphgrid_shifting.h) at x^n: B (its upper
    triangle, even in x_i - x_j), C = sum_j grad_i W_ij V_j and
    s = sum_j [1 + R (W_ij / W(dx))^4] grad_i W_ij V_j (both odd), the
-   velocity gradient's sum_j (v_j - v_i) (x) grad_i W_ij V_j (even) and the
-   wall particles' part of C (odd), over every pair but wall-wall ones
+   velocity gradient's sum_j (v_j - v_i) (x) grad_i W_ij V_j (even), the
+   wall particles' part of C (odd) and the density gradient's
+   sum_j (rho_j - rho_i) grad_i W_ij V_j (even), over every pair but
+   wall-wall ones
 ------------------------------------------------------------------------- */
 
 template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_shifting()
 {
   using KE = KernelEval<DIM, SHAPE>;
-  constexpr int NS = DIM == 3 ? 24 : 13;
+  constexpr int NS = DIM == 3 ? 27 : 15;
   // odd in x_i - x_j: C, s and C_w
   constexpr int ODD = DIM == 3 ? 0xE00FC0 : 0x1878;
   const double kappa = SHAPE::kappa;
@@ -366,6 +368,7 @@ template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_shifting()
   const double *const X = columns.col[Columns::CX], *const Y = columns.col[Columns::CY], *const Z = columns.col[Columns::CZ];
   const double *const H = columns.col[Columns::CH], *const WL = columns.col[Columns::CWALL];
   const double *const VX = columns.col[Columns::CVX], *const VY = columns.col[Columns::CVY], *const VZ = columns.col[Columns::CVZ];
+  const double *const RH = columns.col[Columns::CRHO];
   volume_pair_sum<NS, ODD>(shifting.sums.col(), [=](const Columns::Particle &pi, int j, bool valid, double *c) SPHGRID_INLINE {
     const double dx = pi.x[0] - X[j], dy = pi.x[1] - Y[j];
     const double dz = DIM == 3 ? pi.z - Z[j] : 0.0;
@@ -398,6 +401,8 @@ template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_shifting()
     vector_terms<DIM>(c + nb + 3 * DIM, (VY[j] - pi.v[1]) * F, dx, dy, dz);
     if constexpr (DIM == 3) vector_terms<DIM>(c + nb + 4 * DIM, (VZ[j] - pi.vz) * F, dx, dy, dz);
     vector_terms<DIM>(c + nb + 2 * DIM + DIM * DIM, F * (pi.wall + WL[j]), dx, dy, dz);
+    // (rho_j - rho_i) grad_i W (even)
+    vector_terms<DIM>(c + nb + 3 * DIM + DIM * DIM, (RH[j] - pi.rho) * F, dx, dy, dz);
   });
 }
 

@@ -101,7 +101,7 @@ void Shifting::finish(int nlocal, int nall, int dim, int groupbit, int wallbit, 
   double *const *s = sums.col();
   const double *const close = s[near_column(dim)];
   for (int i = 0; i < nlocal; i++) {
-    double u[3] = {0.0, 0.0, 0.0}, dv[3] = {0.0, 0.0, 0.0};
+    double u[3] = {0.0, 0.0, 0.0}, dv[3] = {0.0, 0.0, 0.0}, drho = 0.0;
     if (in_fluid(mask, i, groupbit, wallbit)) {
       double C[3], S[3];
       double cc = 0.0, sc = 0.0;
@@ -155,11 +155,19 @@ void Shifting::finish(int nlocal, int nall, int dim, int groupbit, int wallbit, 
           for (int b = 0; b < dim; b++) grad += M[a][b] * Binv[b][c];
           dv[a] += u[c] * grad;
         }
+      // grad rho the same way: (u . grad) rho
+      const int cr = cw + dim;
+      for (int c = 0; c < dim; c++) {
+        double grad = 0.0;    // d rho / d x_c
+        for (int b = 0; b < dim; b++) grad += s[cr + b][i] * Binv[b][c];
+        drho += u[c] * grad;
+      }
     }
     for (int k = 0; k < 3; k++) {
-      us[6 * i + k] = u[k];
-      us[6 * i + 3 + k] = dv[k];
+      us[NSTATE * i + k] = u[k];
+      us[NSTATE * i + 3 + k] = dv[k];
     }
+    us[NSTATE * i + 6] = drho;
   }
   sums.clear(nall, nsums(dim) + 1);
 }

@@ -38,8 +38,12 @@
    Methods Appl. Mech. Engrg. 265 (2013) 163): v += dt (u_s . grad) v, with
    the renormalised gradient grad v_i = [sum_j (v_j - v_i) (x) grad_i W_ij V_j] B_i^-1
    (B_i^-1 where det B_i > DET_MIN, else unrenormalised), so that the shift
-   does not smear a shear layer; the density is not corrected (it is the
-   diffusion's part).
+   does not smear a shear layer, and the density of the flow there too,
+   rho += dt u_s . grad rho with grad rho_i = B_i^-T sum_j (rho_j - rho_i)
+   grad_i W_ij V_j (Lind et al. 2012, eq. 13, for every hydrodynamic
+   variable): the continuity equation does not see the shift, and a particle
+   shifted across a hydrostatic gradient would otherwise keep the density of
+   its old depth (examples/flume).
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_SPHGRID_SHIFTING_H
@@ -75,8 +79,12 @@ namespace SPHGrid {
 
     // the sums per particle: B (upper triangle: 2d xx xy yy, 3d xx xy xz yy yz
     // zz), C (d), s (d), the velocity gradient's sum_j (v_j - v_i)_a grad_b W V_j
-    // (d x d, a major), C_w (d, the wall particles' part of C); sum[c][i]
-    static int nsums(int dim) { return dim == 3 ? 24 : 13; }
+    // (d x d, a major), C_w (d, the wall particles' part of C), the density
+    // gradient's sum_j (rho_j - rho_i) grad_i W V_j (d); sum[c][i]
+    static int nsums(int dim) { return dim == 3 ? 27 : 15; }
+    // the stride of fix sphgrid's shifting state per atom: u_s (3), the
+    // velocity correction's rate (u_s . grad) v (3), the density's u_s . grad rho
+    static constexpr int NSTATE = 7;
     static constexpr double DET_MIN = 0.05;
     SumColumns sums;
     // the mean particle spacing (m / rho0)^(1/d) of the fluid, over all ranks
@@ -87,9 +95,11 @@ namespace SPHGrid {
     // 1 in surface[i] for a surface particle of groupbit (not of wallbit), else
     // 0, for i < nlocal; returns their number on this rank
     int classify(int nlocal, int dim, int groupbit, int wallbit, double *surface) const;
-    // u_s of the particles of groupbit (not of wallbit) into us[6 i + k] and
-    // the rate of their velocity correction (u_s . grad) v into us[6 i + 3 + k],
-    // u_s tangential where near (the near-surface column) is set; the sums
+    // u_s of the particles of groupbit (not of wallbit) into us[NSTATE i + k],
+    // the rate of their velocity correction (u_s . grad) v into
+    // us[NSTATE i + 3 + k] and that of their density u_s . grad rho into
+    // us[NSTATE i + 6], u_s tangential where near (the near-surface column)
+    // is set; the sums
     // are left zero for the next pass
     void finish(int nlocal, int nall, int dim, int groupbit, int wallbit, const double *h, double *us, bool near);
 

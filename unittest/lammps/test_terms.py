@@ -414,6 +414,44 @@ def test_shifted_particle_takes_the_velocity_of_its_new_place(lmp):
     assert abs(dv[1]) <= 1e-6 * abs(dv[0])
 
 
+def test_shifted_particle_takes_the_density_of_its_new_place():
+    # A linear density rho = rho0 (1 + beta y) in a slab (periodic in x, free
+    # in y) moving with a uniform U along x, one particle displaced inside:
+    # it is shifted by dt u_s, and its density must become the flow's at the
+    # new place, rho + dt u_s . grad rho = rho + dt rho0 beta u_s,y (the
+    # Taylor series with the renormalised gradient, exact for a linear
+    # field). The same step without shifting gives what continuity does
+    # beside it; the two runs differ by the correction, plus the continuity
+    # rate's change under the displacement dt u_s: that rate comes from the
+    # half kick's v_ij ~ dt c0^2 rho0 beta / rho0 over dx, its change is
+    # dt |u_s| / dx of it, so relative to the correction dt rho0 beta |u_s|
+    # it is (c0 dt / dx)^2 = 1e-6 here, times the kernel's factors (bound 1e-4).
+    n, A, U, beta, dt = 10, 4.0, 1.0, 10.0, 1.0e-7
+    out = {}
+    for pair in (f"shifting sun {A}", ""):
+        with new_lammps() as inst:
+            commands(inst, slab_deck(2, n, pair, "p f p"))
+            x0 = gather(inst, "x", 3)
+            k = n // 2 * (1 + n)
+            x0[k, 0] += 0.2 * DX
+            x0[k, 1] += 0.1 * DX
+            scatter(inst, "x", x0, 3)
+            scatter(inst, "v", np.tile([U, 0.0, 0.0], (len(x0), 1)), 3)
+            rho0 = RHO0 * (1.0 + beta * x0[:, 1])
+            scatter(inst, "d_rho", rho0)
+            inst.command(f"timestep {dt}")
+            inst.command("run 1")
+            x1, v1, f1 = gather(inst, "x", 3), gather(inst, "v", 3), gather(inst, "f", 3)
+            out[pair] = (x1[k] - x0[k], v1[k] - 0.5 * dt * f1[k] / (RHO0 * DX**2), gather(inst, "d_rho")[k] - rho0[k])
+    dx_s, v_s, drho_s = out[f"shifting sun {A}"]
+    dx_0, v_0, drho_0 = out[""]
+    us = (dx_s - dx_0) / dt - (v_s - v_0)
+    assert abs(us[1]) > 1e-4 * U                # a shift across the gradient that matters
+    expected = dt * RHO0 * beta * us[1]
+    assert (C0 * dt / DX) ** 2 <= 1e-6
+    np.testing.assert_allclose(drho_s - drho_0, expected, rtol=1e-4)
+
+
 def test_no_shift_into_a_wall(lmp):
     # A fluid lattice on a lattice wall; a particle of the first fluid row
     # lifted by 0.2 dx toward the second: Sun's shift would move it back down,
