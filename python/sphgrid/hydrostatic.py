@@ -76,9 +76,9 @@ rho0 grad(p / rho^2), so the column is at rest when
 
 rho_n = m / (the area per particle) the number density (rho0 on the start
 lattice) and eps the lattice error of the kernel's gradient moment,
-sum_j (y_j - y_i) dW_ij/dy_j V_j = 1 - eps (eps = 0.0026 for Wendland C2,
-h = 1.5 dx, square lattice; 0.0023 g of downward acceleration measured at
-the start). With continuity density rho and rho_n change by the same
+sum_j (y_j - y_i) dW_ij/dy_j V_j = 1 - eps (for Wendland C2 on a square
+lattice eps = 0.0026 at h = 1.5 dx, 0.0023 g of downward acceleration
+measured at the start, and 0.0008 at the deck's default h = 2 dx). With continuity density rho and rho_n change by the same
 divergence, so rho / rho_n keeps its start value rho_start / rho0: with the
 lattice start the pressure settles at p_exact (1 + 2 g s / c0^2 + eps), i.e.
 2 (g H / c0^2) (s/H)^2 + eps (s/H) of rho0 g H above p_exact: 2.2 % at the
@@ -89,7 +89,8 @@ fluid and walls, is lowered to the vertical spacing dx rho0 / rho of its
 density, y(s) = int_s^H rho0 / rho(s') ds' (the exact hydrostatic state of
 the compressible column, its top at H_c = y(0) = H - g H^2 / (2 c0^2) + ...,
 :func:`column_height`), so that rho_n = rho: the offset is then eps (s/H)
-only, 0.26 % at the floor (examples/hydrostatic/README.md, "The start").
+only, 0.26 % at the floor at h = 1.5 dx and 0.08 % at h = 2 dx
+(examples/hydrostatic/README.md, "The start").
 """
 
 import argparse
