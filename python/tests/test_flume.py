@@ -55,3 +55,27 @@ def test_analyse_recovers_a_synthetic_wave_train(tmp_path):
     for g in r["gauges"]:
         assert abs(g["H_error"]) < 1e-9
     assert abs(r["L_error"]) < 1e-9
+
+
+def test_analyse_separates_the_generated_height_from_the_loss(tmp_path):
+    # a wave train whose height falls as H0 exp(-mu x) along the gauges: the
+    # fit of ln H recovers H0 (the transfer function's height) and mu exactly,
+    # while the gauges' own errors grow with x
+    d, T, S, mu = 0.25, 1.0, 0.02, 0.02
+    w = 2 * math.pi / T
+    k = flume.wavenumber(w, d)
+    L = 2 * math.pi / k
+    H0 = flume.biesel(k * d) * S * 0.99
+    xg = [(0.25 + 0.25 * q) * L for q in range(1, 6)]
+    t = np.linspace(0, 10, 2001)
+    cols = [t, 0.5 * S * np.sin(w * t)]
+    cols += [0.5 * H0 * math.exp(-mu * x) * np.cos(w * t - k * x) for x in xg]
+    np.savetxt(tmp_path / "g.txt", np.column_stack(cols), header="t x eta")
+    log = (f"flume-params: d={d} T={T} S={S} kd={k * d} L={L} Lf=4 xs=2 dx=0.01 c0=15 "
+           f"gauges={','.join(f'{x:.12g}' for x in xg)}\n")
+    r = flume.analyse(log, tmp_path / "g.txt")
+    assert r["H0_error"] == pytest.approx(-0.01, abs=1e-9)
+    assert r["mu"] == pytest.approx(mu, rel=1e-7)
+    assert r["loss_per_wavelength"] == pytest.approx(1 - math.exp(-mu * L), rel=1e-7)
+    errors = [g["H_error"] for g in r["gauges"]]
+    assert all(b < a for a, b in zip(errors, errors[1:]))
