@@ -101,7 +101,9 @@ void Shifting::finish(int nlocal, int nall, int dim, int groupbit, int wallbit, 
   double *const *s = sums.col();
   const double *const close = s[near_column(dim)];
   for (int i = 0; i < nlocal; i++) {
-    double u[3] = {0.0, 0.0, 0.0}, dv[3] = {0.0, 0.0, 0.0}, drho = 0.0;
+    double u[3] = {0.0, 0.0, 0.0};
+    // (u . grad) of v (rows 0 .. dim-1) and of rho (row dim)
+    double change[4] = {0.0, 0.0, 0.0, 0.0};
     if (in_fluid(mask, i, groupbit, wallbit)) {
       double C[3], S[3];
       double cc = 0.0, sc = 0.0;
@@ -125,10 +127,12 @@ void Shifting::finish(int nlocal, int nall, int dim, int groupbit, int wallbit, 
       }
       if (uw > 0.0 && ww > 0.0)
         for (int k = 0; k < dim; k++) u[k] -= uw / ww * s[cw + k][i];
-      // grad v = M B^-1 (M the velocity sums, B symmetric), then (u . grad) v
-      double M[3][3], Binv[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+      // grad q = M B^-1 (M the sums of q_j - q_i, B symmetric) for q = v_a
+      // and rho, then (u . grad) q; the density's sums follow C_w
+      double M[4][3], Binv[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
       for (int a = 0; a < dim; a++)
         for (int b = 0; b < dim; b++) M[a][b] = s[nb + 2 * dim + a * dim + b][i];
+      for (int b = 0; b < dim; b++) M[dim][b] = s[cw + dim + b][i];
       if (dim == 2) {
         const double p = s[0][i], q = s[1][i], r = s[2][i], det = p * r - q * q;
         if (det > DET_MIN) {
@@ -149,25 +153,18 @@ void Shifting::finish(int nlocal, int nall, int dim, int groupbit, int wallbit, 
           Binv[2][2] = (a * d - b * b) / det;
         }
       }
-      for (int a = 0; a < dim; a++)
+      for (int a = 0; a <= dim; a++)
         for (int c = 0; c < dim; c++) {
-          double grad = 0.0;    // d v_a / d x_c
+          double grad = 0.0;    // d q_a / d x_c
           for (int b = 0; b < dim; b++) grad += M[a][b] * Binv[b][c];
-          dv[a] += u[c] * grad;
+          change[a] += u[c] * grad;
         }
-      // grad rho the same way: (u . grad) rho
-      const int cr = cw + dim;
-      for (int c = 0; c < dim; c++) {
-        double grad = 0.0;    // d rho / d x_c
-        for (int b = 0; b < dim; b++) grad += s[cr + b][i] * Binv[b][c];
-        drho += u[c] * grad;
-      }
     }
     for (int k = 0; k < 3; k++) {
       us[NSTATE * i + k] = u[k];
-      us[NSTATE * i + 3 + k] = dv[k];
+      us[NSTATE * i + 3 + k] = k < dim ? change[k] : 0.0;
     }
-    us[NSTATE * i + 6] = drho;
+    us[NSTATE * i + 6] = change[dim];
   }
   sums.clear(nall, nsums(dim) + 1);
 }

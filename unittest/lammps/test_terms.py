@@ -354,6 +354,19 @@ fix sph fluid sphgrid h {h}
 """
 
 
+def start_over_wall(lmp, x0, U, dt):
+    """The fluid moving with a uniform U along x over the wall particles at
+    rest (those below y = 0), the time step dt, and the set-up forces of
+    'run 0': returns the wall mask, v and f0."""
+    wall = x0[:, 1] < 0.0
+    v = np.tile([U, 0.0, 0.0], (len(x0), 1))
+    v[wall] = 0.0
+    scatter(lmp, "v", v, 3)
+    lmp.command(f"timestep {dt}")
+    lmp.command("run 0")
+    return wall, v, gather(lmp, "f", 3)
+
+
 def test_wall_pressure_does_not_shift_the_fluid(lmp):
     # A perfect lattice slab of fluid at rho0 on a lattice wall, with a large
     # body acceleration in the Adami wall pressure: the wall particles' density
@@ -364,15 +377,9 @@ def test_wall_pressure_does_not_shift_the_fluid(lmp):
     n, layers, A, U, dt, h = 8, 4, 4.0, 1.0, 1.0e-6, 1.3 * DX
     commands(lmp, wall_slab_deck(n, layers, h, f"accel 0 -1.0e4 0 shifting sun {A}"))
     x0 = gather(lmp, "x", 3)
-    wall = x0[:, 1] < 0.0
-    v = np.tile([U, 0.0, 0.0], (len(x0), 1))
-    v[wall] = 0.0
-    scatter(lmp, "v", v, 3)
-    lmp.command(f"timestep {dt}")
     # the wall pressure pushes the fluid: the first drift carries the kick
     # dt/2 f/m of the set-up forces, taken out below
-    lmp.command("run 0")
-    f0 = gather(lmp, "f", 3)
+    wall, v, f0 = start_over_wall(lmp, x0, U, dt)
     rho = gather(lmp, "d_rho")
     assert np.abs(rho[wall] / RHO0 - 1.0).max() > 1e-3     # the wall density is not rho0
     lmp.command("run 1")
@@ -461,16 +468,10 @@ def test_no_shift_into_a_wall(lmp):
     n, layers, A, U, dt, h = 8, 4, 4.0, 1.0, 1.0e-6, 1.3 * DX
     commands(lmp, wall_slab_deck(n, layers, h, f"shifting sun {A}"))
     x0 = gather(lmp, "x", 3)
-    wall = x0[:, 1] < 0.0
-    k = int(np.flatnonzero((~wall) & (x0[:, 1] < DX) & (np.abs(x0[:, 0] - 4.5 * DX) < 0.1 * DX))[0])
+    k = int(np.flatnonzero((x0[:, 1] > 0.0) & (x0[:, 1] < DX) & (np.abs(x0[:, 0] - 4.5 * DX) < 0.1 * DX))[0])
     x0[k, 1] += 0.2 * DX
     scatter(lmp, "x", x0, 3)
-    v = np.tile([U, 0.0, 0.0], (len(x0), 1))
-    v[wall] = 0.0
-    scatter(lmp, "v", v, 3)
-    lmp.command(f"timestep {dt}")
-    lmp.command("run 0")
-    f0 = gather(lmp, "f", 3)
+    _, v, f0 = start_over_wall(lmp, x0, U, dt)
     lmp.command("run 1")
     x1, f1 = gather(lmp, "x", 3), gather(lmp, "f", 3)
     vhalf = v + 0.5 * dt * f0 / (RHO0 * DX**2)
