@@ -431,6 +431,7 @@ void PairSPHGrid::compute(int eflag, int vflag)
   const bool rebuilt = windows.list_changed();
   if (rebuilt) windows.build(list);
   const bool fresh = rebuilt || update->setupflag;
+  if (walls.on() && fresh) walls.find_pairs(list);
   const bool track = windows.tracking(fresh, nall);
   prepare_particles(nall, track, fresh || reallocated);
   windows.prune_if_needed(fresh, track, list, columns, model);
@@ -553,7 +554,7 @@ void PairSPHGrid::wall_state()
 {
   if (update->setupflag) check_wall_thickness();
   double *rho = fix->rho(), *p = fix->pressure();
-  walls.sums(model, list, rho, p, fix->h());
+  walls.sums(model, rho, p, fix->h());
   if (force->newton_pair) {
     stage = COMM_WALLSUM;
     comm->reverse_comm(this, Walls::NSUM);
@@ -573,7 +574,7 @@ void PairSPHGrid::wall_state()
 void PairSPHGrid::check_wall_thickness()
 {
   const double *h = fix->h();
-  walls.moments(model, list, h);
+  walls.moments(model, h);
   if (force->newton_pair) {
     stage = COMM_WALLSUM;
     comm->reverse_comm(this, Walls::NSUM);
@@ -581,7 +582,7 @@ void PairSPHGrid::check_wall_thickness()
   walls.directions(model);
   stage = COMM_WALLDIRECTION;
   comm->forward_comm(this, Walls::NDIRECTION);
-  walls.depths(model, list, h);
+  walls.depths(model, h);
   if (force->newton_pair) {
     stage = COMM_WALLDEPTH;
     comm->reverse_comm(this, Walls::NDEPTH);

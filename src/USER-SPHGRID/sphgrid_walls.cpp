@@ -64,61 +64,78 @@ const double *Walls::colours(int &stride) const
   return sum ? &sum[0][0] : nullptr;
 }
 
-void Walls::sums(const Model &model, NeighList *list, const double *rho, const double *p, const double *h)
+/* ----------------------------------------------------------------------
+   The wall-fluid pairs of the half list, in the list's order, so that the
+   passes below sum in the same order as a walk of the whole list would.
+   They are a few of the list's pairs (the fluid within a support of a
+   wall), and the mask test of every pair of the list stays here, once per
+   build of the list, out of the per-step passes.
+------------------------------------------------------------------------- */
+
+void Walls::find_pairs(NeighList *list)
+{
+  const int *mask = atom->mask;
+  const int *ilist = list->ilist, *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  pair_wall.clear();
+  pair_fluid.clear();
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = ilist[ii];
+    const bool wi = mask[i] & bit;
+    const int *jlist = firstneigh[i];
+    for (int jj = 0; jj < numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (wi == (bool) (mask[j] & bit)) continue;    // only wall-fluid pairs
+      pair_wall.push_back(wi ? i : j);
+      pair_fluid.push_back(wi ? j : i);
+    }
+  }
+}
+
+void Walls::sums(const Model &model, const double *rho, const double *p, const double *h)
 {
   const int nall = atom->nlocal + atom->nghost;
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < NSUM; k++) sum[i][k] = 0.0;
   model.kernel.dispatch([&](auto dim, auto shape) {
-    sum_pairs<decltype(dim)::value, decltype(shape)>(model, list, rho, p, h);
+    sum_pairs<decltype(dim)::value, decltype(shape)>(model, rho, p, h);
   });
 }
 
-// the wall-fluid pairs of the list (scalar: few of the pairs are wall-fluid ones)
+// the wall-fluid pairs (scalar: few of the pairs are wall-fluid ones)
 template <int DIM, class SHAPE>
-void Walls::sum_pairs(const Model &model, NeighList *list, const double *rho, const double *p, const double *h)
+void Walls::sum_pairs(const Model &model, const double *rho, const double *p, const double *h)
 {
   using KE = KernelEval<DIM, SHAPE>;
   const double kappa = SHAPE::kappa;
   double **x = atom->x, **v = atom->v;
-  const int *mask = atom->mask;
   const double *rmass = atom->rmass, *mass = atom->mass;
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const std::vector<Material> &mat = model.material;
 
-  const int inum = list->inum;
-  const int *ilist = list->ilist, *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const bool wi = mask[i] & bit;
-    const int *jlist = firstneigh[i];
-    for (int jj = 0; jj < numneigh[i]; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const bool wj = mask[j] & bit;
-      if (wi == wj) continue;    // only wall-fluid pairs
-      const int w = wi ? i : j, fl = wi ? j : i;
-      const double dx = x[w][0] - x[fl][0], dy = x[w][1] - x[fl][1], dz = x[w][2] - x[fl][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double hbar = 0.5 * (h[i] + h[j]);
-      const double supp = kappa * hbar;
-      if (rsq >= supp * supp) continue;
-      const double W = KE::w(sqrt(rsq), 1.0 / hbar);
-      // the fluid particle's wall colour, sum_w V_w W_fw (column 0 of a fluid particle)
-      if (newton_pair || fl < nlocal) sum[fl][0] += (rmass ? rmass[w] : mass[type[w]]) / mat[type[w]].rho0 * W;
-      if (!(newton_pair || w < nlocal)) continue;
-      double *s = sum[w];
-      s[0] += W;
-      s[1] += p[fl] * W;
-      s[2] += rho[fl] * dx * W;
-      s[3] += rho[fl] * dy * W;
-      s[4] += rho[fl] * dz * W;
-      s[5] += v[fl][0] * W;
-      s[6] += v[fl][1] * W;
-      s[7] += v[fl][2] * W;
-    }
+  const int npairs = (int) pair_wall.size();
+  for (int q = 0; q < npairs; q++) {
+    const int w = pair_wall[q], fl = pair_fluid[q];
+    const double dx = x[w][0] - x[fl][0], dy = x[w][1] - x[fl][1], dz = x[w][2] - x[fl][2];
+    const double rsq = dx * dx + dy * dy + dz * dz;
+    const double hbar = 0.5 * (h[w] + h[fl]);
+    const double supp = kappa * hbar;
+    if (rsq >= supp * supp) continue;
+    const double W = KE::w(sqrt(rsq), 1.0 / hbar);
+    // the fluid particle's wall colour, sum_w V_w W_fw (column 0 of a fluid particle)
+    if (newton_pair || fl < nlocal) sum[fl][0] += (rmass ? rmass[w] : mass[type[w]]) / mat[type[w]].rho0 * W;
+    if (!(newton_pair || w < nlocal)) continue;
+    double *s = sum[w];
+    s[0] += W;
+    s[1] += p[fl] * W;
+    s[2] += rho[fl] * dx * W;
+    s[3] += rho[fl] * dy * W;
+    s[4] += rho[fl] * dz * W;
+    s[5] += v[fl][0] * W;
+    s[6] += v[fl][1] * W;
+    s[7] += v[fl][2] * W;
   }
 }
 
@@ -157,50 +174,42 @@ void Walls::sum_pairs(const Model &model, NeighList *list, const double *rho, co
 static constexpr double DIRECTION_MIN = 0.05;    // |m| / (s c_w) below which g is undefined
 static constexpr double LAYER_SLACK = 0.25;      // a missing layer allowed within s/4 of rc
 
-void Walls::moments(const Model &model, NeighList *list, const double *h)
+void Walls::moments(const Model &model, const double *h)
 {
   const int nall = atom->nlocal + atom->nghost;
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < NSUM; k++) sum[i][k] = 0.0;
   model.kernel.dispatch([&](auto dim, auto shape) {
-    moment_pairs<decltype(dim)::value, decltype(shape)>(model, list, h);
+    moment_pairs<decltype(dim)::value, decltype(shape)>(model, h);
   });
 }
 
-// body(w, fl, d, rsq, hbar, rc) for the wall-fluid pairs of the list inside their
+// body(w, fl, d, rsq, hbar, rc) for the wall-fluid pairs inside their
 // support whose fluid particle this rank sums for (d = x_w - x_fl)
-template <class BODY> void Walls::wall_fluid_pairs(NeighList *list, const double *h, double kappa, BODY &&body)
+template <class BODY> void Walls::wall_fluid_pairs(const double *h, double kappa, BODY &&body)
 {
   double **x = atom->x;
-  const int *mask = atom->mask;
   const int nlocal = atom->nlocal, newton_pair = force->newton_pair;
-  const int *ilist = list->ilist, *numneigh = list->numneigh;
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = ilist[ii];
-    const bool wi = mask[i] & bit;
-    const int *jlist = list->firstneigh[i];
-    for (int jj = 0; jj < numneigh[i]; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      if (wi == (bool) (mask[j] & bit)) continue;
-      const int w = wi ? i : j, fl = wi ? j : i;
-      if (!(newton_pair || fl < nlocal)) continue;
-      const double d[3] = {x[w][0] - x[fl][0], x[w][1] - x[fl][1], x[w][2] - x[fl][2]};
-      const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      const double hbar = 0.5 * (h[i] + h[j]), rc = kappa * hbar;
-      if (rsq >= rc * rc) continue;
-      body(w, fl, d, rsq, hbar, rc);
-    }
+  const int npairs = (int) pair_wall.size();
+  for (int q = 0; q < npairs; q++) {
+    const int w = pair_wall[q], fl = pair_fluid[q];
+    if (!(newton_pair || fl < nlocal)) continue;
+    const double d[3] = {x[w][0] - x[fl][0], x[w][1] - x[fl][1], x[w][2] - x[fl][2]};
+    const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    const double hbar = 0.5 * (h[w] + h[fl]), rc = kappa * hbar;
+    if (rsq >= rc * rc) continue;
+    body(w, fl, d, rsq, hbar, rc);
   }
 }
 
 // the fluid particles' wall colour (column 0) and m (columns 1-3)
 template <int DIM, class SHAPE>
-void Walls::moment_pairs(const Model &model, NeighList *list, const double *h)
+void Walls::moment_pairs(const Model &model, const double *h)
 {
   using KE = KernelEval<DIM, SHAPE>;
   const int *type = atom->type;
   const double *rmass = atom->rmass, *mass = atom->mass;
-  wall_fluid_pairs(list, h, SHAPE::kappa, [&](int w, int fl, const double *d, double rsq, double hbar, double) {
+  wall_fluid_pairs(h, SHAPE::kappa, [&](int w, int fl, const double *d, double rsq, double hbar, double) {
     const double vw = (rmass ? rmass[w] : mass[type[w]]) / model.material[type[w]].rho0;
     const double vW = vw * KE::w(sqrt(rsq), 1.0 / hbar);
     sum[fl][0] += vW;
@@ -225,7 +234,7 @@ void Walls::directions(const Model &model)
   }
 }
 
-void Walls::depths(const Model &model, NeighList *list, const double *h)
+void Walls::depths(const Model &model, const double *h)
 {
   const int nall = atom->nlocal + atom->nghost;
   for (int i = 0; i < nall; i++) {
@@ -233,17 +242,17 @@ void Walls::depths(const Model &model, NeighList *list, const double *h)
     for (int k = 5; k < NSUM; k++) sum[i][k] = 0.0;
   }
   model.kernel.dispatch([&](auto dim, auto shape) {
-    depth_pairs<decltype(dim)::value, decltype(shape)>(model, list, h);
+    depth_pairs<decltype(dim)::value, decltype(shape)>(model, h);
   });
 }
 
 // per fluid particle the best margin D + 1.25 s - rc (column 4) and its D, s, rc (5-7)
 template <int DIM, class SHAPE>
-void Walls::depth_pairs(const Model &model, NeighList *list, const double *h)
+void Walls::depth_pairs(const Model &model, const double *h)
 {
   const int *type = atom->type;
   const double *rmass = atom->rmass, *mass = atom->mass;
-  wall_fluid_pairs(list, h, SHAPE::kappa, [&](int w, int fl, const double *d, double, double, double rc) {
+  wall_fluid_pairs(h, SHAPE::kappa, [&](int w, int fl, const double *d, double, double, double rc) {
     double *s = sum[fl];
     if (s[1] == 0.0 && s[2] == 0.0 && s[3] == 0.0) return;    // not checked
     const double depth = d[0] * s[1] + d[1] * s[2] + d[2] * s[3];
@@ -416,5 +425,6 @@ void Walls::unpack_state(int first, int n, double *rho, double *p, const double 
 
 double Walls::memory_usage() const
 {
-  return sum ? (double) (NSUM + 3) * nmax * sizeof(double) : 0.0;
+  return (sum ? (double) (NSUM + 3) * nmax * sizeof(double) : 0.0) +
+      (double) (pair_wall.capacity() + pair_fluid.capacity()) * sizeof(int);
 }

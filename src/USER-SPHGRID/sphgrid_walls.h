@@ -28,6 +28,7 @@
 #include "sphgrid_model.h"
 
 #include <string>
+#include <vector>
 
 namespace LAMMPS_NS {
 class NeighList;
@@ -61,8 +62,11 @@ namespace SPHGrid {
     // the colours of the fluid particles, colour[stride * i]
     const double *colours(int &stride) const;
 
-    // the sums of the wall-fluid pairs of the list (before the reverse communication)
-    void sums(const Model &, NeighList *, const double *rho, const double *p, const double *h);
+    // the wall-fluid pairs of the list, in its order (after each build of
+    // the list and at the set-up of a run; the passes below walk them)
+    void find_pairs(NeighList *);
+    // the sums of the wall-fluid pairs (before the reverse communication)
+    void sums(const Model &, const double *rho, const double *p, const double *h);
     // the wall thickness check (set-up of a run): moments() sums each fluid
     // particle's wall colour and the kernel-weighted offset of its wall
     // neighbours (then a reverse communication of the sums, pack_sums()),
@@ -70,9 +74,9 @@ namespace SPHGrid {
     // forward one, pack_direction()), depths() finds the deepest wall
     // neighbour along it (then a reverse one taking the maximum,
     // pack_depth()), thickness_verdict() stops with an ERROR
-    void moments(const Model &, NeighList *, const double *h);
+    void moments(const Model &, const double *h);
     void directions(const Model &);
-    void depths(const Model &, NeighList *, const double *h);
+    void depths(const Model &, const double *h);
     void thickness_verdict(const Model &);
     static constexpr int NDIRECTION = 3, NDEPTH = 4;
     int pack_direction(int n, const int *list, double *buf) const;
@@ -97,11 +101,12 @@ namespace SPHGrid {
     double **sum;      // NSUM per particle
     double **vwall;    // wall velocity seen by the viscous term
     int nmax;
-    template <class BODY> void wall_fluid_pairs(NeighList *, const double *h, double kappa, BODY &&);
-    template <int DIM, class SHAPE> void moment_pairs(const Model &, NeighList *, const double *h);
-    template <int DIM, class SHAPE> void depth_pairs(const Model &, NeighList *, const double *h);
-    template <int DIM, class SHAPE>
-    void sum_pairs(const Model &, NeighList *, const double *rho, const double *p, const double *h);
+    // the list's wall-fluid pairs: wall particle pair_wall[q], fluid particle pair_fluid[q]
+    std::vector<int> pair_wall, pair_fluid;
+    template <class BODY> void wall_fluid_pairs(const double *h, double kappa, BODY &&);
+    template <int DIM, class SHAPE> void moment_pairs(const Model &, const double *h);
+    template <int DIM, class SHAPE> void depth_pairs(const Model &, const double *h);
+    template <int DIM, class SHAPE> void sum_pairs(const Model &, const double *rho, const double *p, const double *h);
   };
 
 }    // namespace SPHGrid
