@@ -59,7 +59,7 @@ static constexpr double BIG = 1.0e300;
 
 FixSPHGrid::FixSPHGrid(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), id_h(nullptr), id_state(nullptr), model(nullptr), shifting(false),
-    vshift(nullptr), nmax_shift(0)
+    shift_cap(0.0), vshift(nullptr), nmax_shift(0)
 {
   time_integrate = 1;
   vector_flag = 1;
@@ -415,6 +415,8 @@ int FixSPHGrid::half_step(const StateCheck failed)
     for (int t = 1; t <= atom->ntypes; t++) dtfm_type[t] = dtf / mass[t];
   const double *const dtfm_t = dtfm_type.data();
   const double dt = dtv, dtf_ = dtf;
+  // the cap of a shift (pair_style sphgrid shifting ... max F): with none, BIG
+  const double cap = shift_cap > 0.0 ? shift_cap : BIG, cap2 = cap * cap;
 
   int bad = 0;
 #pragma omp simd reduction(| : bad)
@@ -424,15 +426,25 @@ int FixSPHGrid::half_step(const StateCheck failed)
     const double dtfm_i = RMASS ? dtf_ / rmass[i] : dtfm_t[type[i]];
     const double dtfm = in ? dtfm_i : 0.0;
     const double dtx = in ? dt : 0.0;
+    // the shift of this drift, dt s u_s with s < 1 where |dt u_s| exceeds the
+    // cap (its corrections scaled with it: they are linear in u_s; s = 1
+    // exactly below the cap)
+    double sc = 1.0;
+    if (SHIFT) {
+      double u2 = 0.0;
+      for (int k = 0; k < DIM; k++) u2 += us[NS * i + k] * us[NS * i + k];
+      const double d2 = dtx * dtx * u2;
+      sc = d2 > cap2 ? cap / sqrt(d2) : 1.0;
+    }
     for (int k = 0; k < DIM; k++) {
       // with the shift, the velocity of the flow at the particle's new place
       // (Taylor series: v += dt (u_s . grad) v)
-      const double vk = v[3 * i + k] + dtfm * f[3 * i + k] + (SHIFT ? dtx * us[NS * i + 3 + k] : 0.0);
+      const double vk = v[3 * i + k] + dtfm * f[3 * i + k] + (SHIFT ? dtx * (sc * us[NS * i + 3 + k]) : 0.0);
       v[3 * i + k] = vk;
-      if (DRIFT) x[3 * i + k] += dtx * (SHIFT ? vk + us[NS * i + k] : vk);
+      if (DRIFT) x[3 * i + k] += dtx * (SHIFT ? vk + sc * us[NS * i + k] : vk);
     }
     // and the density of the flow at the new place (rho += dt u_s . grad rho)
-    if (SHIFT) rho_[i] += dtx * us[NS * i + 6];
+    if (SHIFT) rho_[i] += dtx * (sc * us[NS * i + 6]);
     if (DIM == 2) v[3 * i + 2] = in ? 0.0 : v[3 * i + 2];
     if (CHECK) bad |= failed(i);
   }

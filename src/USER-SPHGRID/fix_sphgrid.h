@@ -49,7 +49,12 @@ class FixSPHGrid : public Fix {
   // the next drift adds dt (u_s . grad) v to v and moves the atom by
   // dt (v + u_s); the atoms' order does not change in between, so the array
   // is not carried with them
-  void use_shifting(bool on) { shifting = on; }
+  // cap: the largest shift of a step |dt u_s| (a length; 0: none)
+  void use_shifting(bool on, double cap)
+  {
+    shifting = on;
+    shift_cap = cap;
+  }
   double *shift_velocity();
 
   // per-atom state, re-fetched by every user (the arrays move when atoms grow)
@@ -82,6 +87,7 @@ class FixSPHGrid : public Fix {
   bigint density_step;    // the step whose density advance is due, or -1
   bigint checked_step;    // the last step whose state final_integrate() checked
   bool shifting;
+  double shift_cap;
   double *vshift;         // u_s, (u_s . grad) v and u_s . grad rho of the local atoms (Shifting::NSTATE per atom)
   int nmax_shift;
 

@@ -230,6 +230,25 @@ void PairSPHGrid::settings(int narg, char **arg)
         error->all(FLERR, "pair_style sphgrid shifting sun A {}: A must be in (0, {}] (4 is Sun "
                    "et al. 2017's shift; doc/src/pair_sphgrid.rst)", arg[iarg + 2], SHIFT_A_MAX);
       iarg += 3;
+      // optional: surface yes/no, max F
+      while (iarg < narg) {
+        const std::string sub = arg[iarg];
+        if (sub != "surface" && sub != "max") break;
+        if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid shifting sun A " + sub, error);
+        if (sub == "surface") set.shifting.surface = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+        else {
+          set.shifting.max = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+          if (!(set.shifting.max > 0.0) || set.shifting.max > 1.0)
+            error->all(FLERR, "pair_style sphgrid shifting sun max {}: the cap of a step's shift is a "
+                       "fraction of the mean particle spacing in (0, 1] (0.1 in examples/cavity)",
+                       arg[iarg + 1]);
+        }
+        iarg += 2;
+      }
+      if (!set.shifting.surface && set.shifting.max == 0.0)
+        error->all(FLERR, "pair_style sphgrid shifting sun ... surface no needs a cap, max F: without "
+                   "the free-surface test the shift at the edge of a void or a surface is not bounded "
+                   "(e.g. shifting sun 10 surface no max 0.1)");
     } else
       error->all(FLERR,
                  "Unknown pair_style sphgrid keyword '{}': use density, viscosity, eta, "
@@ -371,9 +390,10 @@ void PairSPHGrid::init_style()
                    model.kernel.support() * model.h_max, how);
   grid.warn_search_cost(model);
 
-  fix->use_shifting(shifting.on());
+  fix->use_shifting(shifting.on(), 0.0);
   if (shifting.on()) {
     shift_spacing = shifting.spacing(model, fix->groupbit);
+    fix->use_shifting(true, shifting.max_fraction() * shift_spacing);
     const double support = model.kernel.support() * model.h_min;
     if (!(shift_spacing > 0.0) || shift_spacing >= support)
       error->all(FLERR, "pair_style sphgrid shifting: the mean particle spacing (m/rho0)^(1/d) = {:.6g} "
@@ -506,7 +526,10 @@ void PairSPHGrid::shift()
     comm->reverse_comm(this, Shifting::nsums(dim));
   }
   // the free-surface particles and, where there are any, those within their support
-  int here = shifting.classify(nlocal, dim, fix->groupbit, walls.groupbit(), columns.col[Columns::CSURFACE]);
+  // (none with surface no: the whole shift everywhere, capped)
+  int here = shifting.surface_test()
+      ? shifting.classify(nlocal, dim, fix->groupbit, walls.groupbit(), columns.col[Columns::CSURFACE])
+      : 0;
   int any = 0;
   MPI_Allreduce(&here, &any, 1, MPI_INT, MPI_SUM, world);
   if (any) {

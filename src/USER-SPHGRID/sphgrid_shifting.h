@@ -64,6 +64,8 @@ namespace SPHGrid {
     struct Settings {
       int kind = NONE;
       double A = 0.0;
+      bool surface = true;    // the free-surface test and the tangential shift near a surface
+      double max = 0.0;       // the cap of a step's shift |dt u_s| in mean particle spacings (0: none)
     };
     static constexpr double R = 0.2;              // Sun et al. 2017, eq. 12
     static constexpr int NPOWER = 4;              // the exponent n of (W/W(dx))^n
@@ -76,6 +78,8 @@ namespace SPHGrid {
     void set(const Settings &s) { settings = s; }
     bool on() const { return settings.kind != NONE; }
     double coefficient() const { return settings.A; }
+    bool surface_test() const { return settings.surface; }
+    double max_fraction() const { return settings.max; }
 
     // the sums per particle: B (upper triangle: 2d xx xy yy, 3d xx xy xz yy yz
     // zz), C (d), s (d), the velocity gradient's sum_j (v_j - v_i)_a grad_b W V_j

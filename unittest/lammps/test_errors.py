@@ -117,6 +117,11 @@ CASES = {
     "shifting-A-missing": (deck(pair="cubic shifting sun"), MISSING),
     "shifting-A-zero": (deck(pair="cubic shifting sun 0"), "pair_style sphgrid shifting sun A 0: A must be in (0, 20]"),
     "shifting-A-large": (deck(pair="cubic shifting sun 50"), "A must be in (0, 20]"),
+    "shifting-max-zero": (deck(pair="cubic shifting sun 4 max 0"), "pair_style sphgrid shifting sun max 0: the cap of a step's shift is a fraction of the mean particle spacing in (0, 1]"),
+    "shifting-max-large": (deck(pair="cubic shifting sun 4 max 1.5"), "the cap of a step's shift is a fraction of the mean particle spacing in (0, 1]"),
+    "shifting-max-missing": (deck(pair="cubic shifting sun 4 max"), MISSING),
+    "shifting-surface-text": (deck(pair="cubic shifting sun 4 surface maybe"), "Expected boolean parameter instead of 'maybe'"),
+    "shifting-surface-no-cap": (deck(pair="cubic shifting sun 4 surface no"), "pair_style sphgrid shifting sun ... surface no needs a cap, max F"),
     # h = 0.3 dx: the mean spacing lies outside the support 2h
     "shifting-h-small": (deck(pair="cubic shifting sun 4", fix="h 3e-4"), "pair_style sphgrid shifting: the mean particle spacing (m/rho0)^(1/d) = 0.001 is not inside the smallest support 0.0006"),
     "accel-missing": (deck(pair="cubic wall walls adami noslip accel 0 -9.8"), MISSING),

@@ -328,6 +328,64 @@ def test_free_surface_shift_is_tangential(lmp, dim):
     assert np.abs(us).max() <= 1e-8 * normal_scale
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_shift_is_capped(lmp, dim):
+    # The displaced particle of test_shift_of_a_displaced_particle_is_suns
+    # with a cap (shifting sun A max F) midway between its shift of the step
+    # and the largest of the others': it moves by the cap F dx along Sun's
+    # direction, and every other particle,
+    # whose shift is below the cap, by Sun's formula as without it.
+    n = 8 if dim == 2 else 6
+    A, U, dt, h = 4.0, 1.0, 1.0e-6, 1.3 * DX
+    box = np.array([n * DX] * 3)
+    k = n // 2 * (1 + n + (n * n if dim == 3 else 0))
+    commands(lmp, slab_deck(dim, n, f"shifting sun {A}", "p p p"))
+    x0 = gather(lmp, "x", 3)
+    x0[k, 0] += 0.2 * DX
+    expected = shift_formula(x0, k, dim, h, box, A, U)
+    shift = dt * np.linalg.norm(expected)
+    others = max(np.linalg.norm(shift_formula(x0, j, dim, h, box, A, U)) for j in range(len(x0)) if j != k)
+    F = 0.5 * (shift + dt * others) / DX
+    assert dt * others < F * DX < shift          # the cap binds at k alone
+    lmp.command(f"pair_style sphgrid wendland/c2 shifting sun {A} max {float(F)!r}")
+    lmp.command(f"pair_coeff * * linear {RHO0} {C0}")
+    scatter(lmp, "x", x0, 3)
+    scatter(lmp, "v", np.tile([U, 0.0, 0.0], (len(x0), 1)), 3)
+    lmp.command(f"timestep {dt}")
+    lmp.command("run 1")
+    us = (gather(lmp, "x", 3) - x0) / dt - np.array([U, 0.0, 0.0])
+    # (the rounding of x + dt u: 1e-16 of x over dt u)
+    tol = 1e-15 * np.abs(x0).max() / (F * DX)
+    np.testing.assert_allclose(us[k, :dim] * dt, F * DX * expected / np.linalg.norm(expected), rtol=max(tol, 1e-9),
+                               atol=max(tol, 1e-9) * F * DX)
+    j = (k + 1) % len(x0)                # the neighbour it approached: uncapped
+    np.testing.assert_allclose(us[j, :dim], shift_formula(x0, j, dim, h, box, A, U), rtol=1e-6,
+                               atol=1e-9 * np.linalg.norm(expected))
+
+
+def test_surface_no_shifts_a_surface_outward(lmp):
+    # The free-surface slab of test_free_surface_shift_is_tangential with
+    # surface no: the surface rows keep Sun's whole shift, which points out of
+    # the fluid (s points into it), and the middle rows, whose kernels are
+    # full, do not move; the cap (max 1) does not bind.
+    n, A, U, dt, h = 8, 4.0, 1.0, 1.0e-6, 1.3 * DX
+    commands(lmp, slab_deck(2, n, f"shifting sun {A} surface no max 1", "p f p"))
+    x0 = gather(lmp, "x", 3)
+    scatter(lmp, "v", np.tile([U, 0.0, 0.0], (len(x0), 1)), 3)
+    lmp.command(f"timestep {dt}")
+    lmp.command("run 1")
+    us = (gather(lmp, "x", 3) - x0) / dt - np.array([U, 0.0, 0.0])
+    y = x0[:, 1]
+    top, bottom = y > y.max() - 0.5 * DX, y < y.min() + 0.5 * DX
+    middle = np.abs(y - 0.5 * (y.max() + y.min())) < 0.6 * DX
+    _, f = wendland_c2(2, np.array([DX]), h)
+    scale = A * U * h * abs(f[0]) * DX * DX**2     # one neighbour's share
+    assert (us[top, 1] > scale).all() and (us[bottom, 1] < -scale).all()
+    # (the kernel of the middle rows reaches 2h = 2.6 dx < 3.5 dx of a surface)
+    assert np.abs(us[middle]).max() <= 1e-8 * scale
+    assert np.abs(us[:, 0]).max() <= 1e-8 * scale            # along the surface: symmetric
+
+
 def wall_slab_deck(n, layers, h, pair):
     """n x n fluid particles of spacing DX on `layers` rows of Adami wall,
     periodic in x, a free surface above; `pair` after the wall keyword."""
