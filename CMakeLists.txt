@@ -42,6 +42,7 @@ set(SPHGRID_STYLE_SOURCES
   ${SPHGRID_DIR}/sphgrid_walls.cpp
   ${SPHGRID_DIR}/sphgrid_diffusion.cpp
   ${SPHGRID_DIR}/sphgrid_shifting.cpp
+  ${SPHGRID_DIR}/sphgrid_transport.cpp
   ${SPHGRID_DIR}/sphgrid_loops.cpp
   ${SPHGRID_DIR}/pair_sphgrid.cpp
   ${SPHGRID_DIR}/fix_sphgrid.cpp

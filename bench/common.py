@@ -166,17 +166,24 @@ def isa_of(flags, cpu_flags=()):
 
 
 def _cpu():
-    """(model name, flags) of the first CPU in /proc/cpuinfo."""
-    model, flags = None, []
+    """(model name, flags) of the first CPU in /proc/cpuinfo; the model name with its cpu family
+    and model numbers (a virtual machine's name may be only "AMD EPYC", the same for Zen 4, family
+    25, and Zen 5, family 26)."""
+    model, flags, ids = None, [], {}
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             key, _, value = line.partition(":")
-            if key.strip() == "model name" and model is None:
+            key = key.strip()
+            if key == "model name" and model is None:
                 model = value.strip()
-            elif key.strip() == "flags" and not flags:
+            elif key in ("cpu family", "model") and key not in ids:
+                ids[key] = value.strip()
+            elif key == "flags" and not flags:
                 flags = value.split()
     except OSError:
         pass
+    if model and ids:
+        model += f" (cpu family {ids.get('cpu family', '?')}, model {ids.get('model', '?')})"
     return model or platform.processor() or platform.machine(), flags
 
 

@@ -38,6 +38,13 @@ VARIANTS = [
     ("+ diffusion antuono + shifting sun", "diffusion antuono 0.1 shifting sun 4", 1.0e-3),
     ("walls + diffusion fourtakas + shifting sun", "wall walls adami noslip accel 0 -9.81 0 diffusion fourtakas 0.1 shifting sun 4", 1.0e-3),
     ("walls + diffusion antuono + shifting sun", "wall walls adami noslip diffusion antuono 0.1 shifting sun 4", 1.0e-3),
+    # the transport velocity: its sums in the force pass; correct yes (the default) adds the shifting's sums pass
+    ("+ transport, correct no", "transport 1 correct no", 1.0e-3),
+    ("+ transport", "transport 1", 1.0e-3),
+    ("+ diffusion molteni + transport, correct no", "diffusion molteni 0.1 transport 1 correct no", 1.0e-3),
+    ("+ diffusion antuono + transport", "diffusion antuono 0.1 transport 1", 1.0e-3),
+    ("walls + diffusion molteni + transport, correct no", "wall walls adami noslip diffusion molteni 0.1 transport 1 correct no", 1.0e-3),
+    ("walls + diffusion antuono + transport", "wall walls adami noslip diffusion antuono 0.1 transport 1", 1.0e-3),
 ]
 # the plain step the regularisation terms are measured against: (walls off, walls on)
 PLAIN = ("+ Morris viscosity", "+ Adami walls")

@@ -374,6 +374,8 @@ CASES = {
     "antuono": {"diffusion": "antuono", "delta": 0.1},
     "sun": {"shifting": "sun", "A": 1.0},
     "antuono+sun": {"diffusion": "antuono", "delta": 0.1, "shifting": "sun", "A": 1.0},
+    "transport": {"transport": 1.0},
+    "antuono+transport": {"diffusion": "antuono", "delta": 0.1, "transport": 1.0},
 }
 UNKNOWN_KEYWORD = re.compile(r"Unknown pair_style sphgrid keyword '([^']+)'")
 

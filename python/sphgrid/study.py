@@ -56,7 +56,8 @@ def series_label(run):
 REFERENCE_VARS = {"sph": {}, "rheo": {"disorder": 0.0}}
 
 
-def run_study(out, flow, codes, kernels, Ns, tend, np_, timeout=None, log=print, Ns_ref=None, hdx=None):
+def run_study(out, flow, codes, kernels, Ns, tend, np_, timeout=None, log=print, Ns_ref=None, hdx=None,
+              deck_vars=None):
     Ns_ref = Ns if Ns_ref is None else Ns_ref
     cases = [(c, k, N) for c in codes for k in (kernels if c == "sphgrid" else [c])
              for N in (Ns if c == "sphgrid" else Ns_ref)]
@@ -76,7 +77,8 @@ def run_study(out, flow, codes, kernels, Ns, tend, np_, timeout=None, log=print,
         try:
             info, profile = validate.run_case(out, flow, code, N, kernel, hdx if code == "sphgrid" else None,
                                               tend, np_, timeout=timeout,
-                                              extra_vars=REFERENCE_VARS.get(code))
+                                              extra_vars=(deck_vars if code == "sphgrid" else
+                                                          REFERENCE_VARS.get(code)))
             errors = validate.profile_errors(profile, info["timestep"], flow)
             runs.append({**info, "errors": errors, "headline_L2": headline(errors)})
             times.setdefault((code, kernel), []).append(
@@ -177,7 +179,9 @@ def report(out, flow, runs, summary, args):
     lines = [f"# {flow}: resolution study", "",
              f"Run to t nu/L^2 = {args.tend} on {args.np} MPI ranks; errors relative to the velocity scale "
              "(u_max = F L^2/(8 nu) for Poiseuille, V0 for Couette) against python/sphgrid/analytic.py. "
-             "Produced by `sphgrid-study` (python/sphgrid/study.py).", "",
+             "Produced by `sphgrid-study` (python/sphgrid/study.py)." +
+             (" This package's deck with " + ", ".join(f"`{k} = {v}`" for k, v in args.var) + "."
+              if getattr(args, "var", None) else ""), "",
              "| code | kernel | N | particles | steps | loop time (s) | wall (s) | " +
              " | ".join(f"L2 @ {t}" for t in validate.SAMPLE_TIMES) + " | L2 end | max L2 |",
              "|---|---|---|---|---|---|---|" + "---|" * (len(validate.SAMPLE_TIMES) + 2)]
@@ -215,6 +219,9 @@ def main(argv=None):
                     help="resolutions of the reference packages (default: those of --N up to 40; "
                          "up to 20 with --quick)")
     ap.add_argument("--timeout", type=float, default=None, help="seconds allowed per run")
+    ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
+                    help="a variable of this package's deck (repeatable), e.g. --var transport 1 "
+                         "or --var shifting sun: the optional terms of pair sphgrid")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
     Ns = a.N or ([10, 20, 40] if a.quick else [10, 20, 40, 80])
@@ -230,10 +237,11 @@ def main(argv=None):
     print(f"sphgrid-study: {a.flow}, codes {', '.join(codes)}, kernels {', '.join(kernels)}, N {Ns}, "
           f"to t nu/L^2 = {a.tend} on {a.np} ranks: {ncases} runs", flush=True)
     runs = run_study(out, a.flow, codes, kernels, Ns, a.tend, a.np, a.timeout,
-                     log=lambda s: print(s, flush=True), Ns_ref=Ns_ref, hdx=a.hdx)
+                     log=lambda s: print(s, flush=True), Ns_ref=Ns_ref, hdx=a.hdx, deck_vars=dict(a.var))
     Ns_fit = [n for n in Ns if n >= 20] or Ns
     series, summary = summarise(runs, Ns_fit)
-    (out / "study.json").write_text(json.dumps({"flow": a.flow, "tend": a.tend, "ranks": a.np, "runs": runs,
+    (out / "study.json").write_text(json.dumps({"flow": a.flow, "tend": a.tend, "ranks": a.np, "deck_vars": dict(a.var),
+                                                "runs": runs,
                                                 "orders": summary}, indent=1))
     report(out, a.flow, runs, summary, a)
     if series:

@@ -62,7 +62,7 @@ static constexpr double SHIFT_A_MAX = 20.0;
 /* ---------------------------------------------------------------------- */
 
 PairSPHGrid::PairSPHGrid(LAMMPS *lmp) :
-    Pair(lmp), grid(lmp), columns(lmp), windows(lmp), walls(lmp), diffusion(lmp), shifting(lmp),
+    Pair(lmp), grid(lmp), columns(lmp), windows(lmp), walls(lmp), diffusion(lmp), shifting(lmp), transport(lmp),
     shift_spacing(0.0), fix(nullptr), stage(COMM_RHO), terms(0), one_mass(0.0), one_mu(0.0)
 {
   single_enable = 0;
@@ -249,10 +249,23 @@ void PairSPHGrid::settings(int narg, char **arg)
         error->all(FLERR, "pair_style sphgrid shifting sun ... surface no needs a cap, max F: without "
                    "the free-surface test the shift at the edge of a void or a surface is not bounded "
                    "(e.g. shifting sun 10 surface no max 0.1)");
+    } else if (kw == "transport") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid transport", error);
+      set.transport.pb = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(set.transport.pb > 0.0))
+        error->all(FLERR, "pair_style sphgrid transport {}: the background pressure p_b must be > 0 "
+                   "(in units of rho0 c0^2; Adami et al. 2013 use 1)", arg[iarg + 1]);
+      iarg += 2;
+      // optional: correct yes/no
+      if (iarg < narg && std::string(arg[iarg]) == "correct") {
+        if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style sphgrid transport P correct", error);
+        set.transport.correct = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+        iarg += 2;
+      }
     } else
       error->all(FLERR,
                  "Unknown pair_style sphgrid keyword '{}': use density, viscosity, eta, "
-                 "artificial, wall, accel, diffusion, shifting, bins, eps or prune",
+                 "artificial, wall, accel, diffusion, shifting, transport, bins, eps or prune",
                  kw);
   }
   if (set.walls.mode == Walls::NONE && set.diffusion.kind != Diffusion::FOURTAKAS &&
@@ -264,8 +277,12 @@ void PairSPHGrid::settings(int narg, char **arg)
     error->all(FLERR, "pair_style sphgrid diffusion {} is a term of the continuity equation: it "
                "needs density continuity (the default), not density summation",
                Diffusion::name_of(set.diffusion.kind));
+  if (set.transport.pb > 0.0 && set.shifting.kind != Shifting::NONE)
+    error->all(FLERR, "pair_style sphgrid transport and shifting both move the particles off the "
+               "flow to regularise them: use one of them");
   diffusion.set(set.diffusion);
   shifting.set(set.shifting);
+  transport.set(set.transport);
   model.density = set.density;
   walls.set(set.walls);
   windows.set_prune(set.prune, set.prune_margin);
@@ -390,7 +407,11 @@ void PairSPHGrid::init_style()
                    model.kernel.support() * model.h_max, how);
   grid.warn_search_cost(model);
 
-  fix->use_shifting(shifting.on(), 0.0);
+  // (the transport velocity moves the particles through the shifting velocity of fix sphgrid)
+  fix->use_shifting(shifting.on() || transport.on(), 0.0);
+  // the corrections of the transport velocity take the shifting's sums, whose
+  // anti-clustering part (unused there) needs a W(dx) > 0: h_min is inside every support
+  if (transport.on() && transport.corrected()) shift_spacing = model.h_min;
   if (shifting.on()) {
     shift_spacing = shifting.spacing(model, fix->groupbit);
     fix->use_shifting(true, shifting.max_fraction() * shift_spacing);
@@ -429,7 +450,7 @@ void PairSPHGrid::compute(int eflag, int vflag)
   const int nall = atom->nlocal + atom->nghost;
   // (a new pair_style may have changed the columns in use)
   const int optional = (diffusion.on() ? Columns::DIFFUSION : 0) |
-      (diffusion.has_gradient() ? Columns::GRADIENT : 0) | (shifting.on() ? Columns::SHIFTING : 0);
+      (diffusion.has_gradient() ? Columns::GRADIENT : 0) | (shifting.on() || (transport.on() && transport.corrected()) ? Columns::SHIFTING : 0);
   const bool reallocated =
       columns.grow(nall, Columns::used_set(set.artificial(), walls.on(), domain->dimension, optional));
   if (walls.on() && (reallocated || !walls.allocated())) {
@@ -446,7 +467,7 @@ void PairSPHGrid::compute(int eflag, int vflag)
   if (set.viscosity == MORRIS_VISCOSITY)
     for (int t = 1; t <= atom->ntypes; t++) viscous = viscous || model.material[t].mu > 0.0;
   terms = derive_terms({viscous, set.artificial(), walls.on(), !model.uniform_h(), find_one_mass(),
-                        diffusion.on() && model.continuity(), shifting.on()});
+                        diffusion.on() && model.continuity(), shifting.on(), transport.on()});
 
   const bool rebuilt = windows.list_changed();
   if (rebuilt) windows.build(list);
@@ -473,9 +494,15 @@ void PairSPHGrid::compute(int eflag, int vflag)
   columns.density_columns(0, nall, true, model, fix->rho(), fix->pressure(), set.artificial(),
                           terms & ONE_MASS);
   if (walls.on()) wall_state();
+  if (terms & TRANSPORT) transport.sums.grow(nall);
   forces();
   // the shifting velocity of the next drift, from x^n
   if (terms & SHIFTING) shift();
+  if (terms & TRANSPORT) {
+    transport_velocity();
+    // its velocity and density corrections, from the shifting's gradient sums
+    if (transport.corrected()) shift(true);
+  }
 
   if (vflag_fdotr) virial_fdotr_compute();
 }
@@ -515,7 +542,7 @@ void PairSPHGrid::diffusion_state()
    that fix sphgrid adds to the next drift
 ------------------------------------------------------------------------- */
 
-void PairSPHGrid::shift()
+void PairSPHGrid::shift(bool given)
 {
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost, dim = domain->dimension;
   shifting.sums.grow(nall);
@@ -527,11 +554,12 @@ void PairSPHGrid::shift()
   }
   // the free-surface particles and, where there are any, those within their support
   // (none with surface no: the whole shift everywhere, capped)
-  int here = shifting.surface_test()
+  // (with given, u_s is the transport velocity's: no surface test)
+  int here = !given && shifting.surface_test()
       ? shifting.classify(nlocal, dim, fix->groupbit, walls.groupbit(), columns.col[Columns::CSURFACE])
       : 0;
   int any = 0;
-  MPI_Allreduce(&here, &any, 1, MPI_INT, MPI_SUM, world);
+  if (!given) MPI_Allreduce(&here, &any, 1, MPI_INT, MPI_SUM, world);
   if (any) {
     stage = COMM_SURFACE;
     comm->forward_comm(this, 1);
@@ -541,7 +569,24 @@ void PairSPHGrid::shift()
       comm->reverse_comm(this, 1);
     }
   }
-  shifting.finish(nlocal, nall, dim, fix->groupbit, walls.groupbit(), fix->h(), fix->shift_velocity(), any > 0);
+  shifting.finish(nlocal, nall, dim, fix->groupbit, walls.groupbit(), fix->h(), fix->shift_velocity(), any > 0,
+                  given);
+}
+
+/* ----------------------------------------------------------------------
+   the transport velocity (sphgrid_transport.h): the owners' shares of the
+   ghosts' sums of the force pass, then u_s = dt/2 a_b for the next drift
+------------------------------------------------------------------------- */
+
+void PairSPHGrid::transport_velocity()
+{
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost, dim = domain->dimension;
+  if (force->newton_pair) {
+    stage = COMM_TRANSPORTSUM;
+    comm->reverse_comm(this, dim);
+  }
+  transport.finish(model, nlocal, nall, dim, fix->groupbit, walls.groupbit(), update->dt, fix->shift_velocity(),
+                   Shifting::NSTATE, Shifting::NSTATE);
 }
 
 /* ----------------------------------------------------------------------
@@ -690,6 +735,8 @@ int PairSPHGrid::pack_reverse_comm(int n, int first, double *buf)
   } else if (stage == COMM_NEARSUM) {
     const double *near = shifting.sums.col()[Shifting::near_column(domain->dimension)];
     for (int i = first; i < first + n; i++) buf[m++] = near[i];
+  } else if (stage == COMM_TRANSPORTSUM) {
+    m = transport.sums.pack(first, n, domain->dimension, buf);
   }
   return m;
 }
@@ -714,6 +761,8 @@ void PairSPHGrid::unpack_reverse_comm(int n, int *list, double *buf)
   } else if (stage == COMM_NEARSUM) {
     double *near = shifting.sums.col()[Shifting::near_column(domain->dimension)];
     for (int k = 0; k < n; k++) near[list[k]] += buf[m++];
+  } else if (stage == COMM_TRANSPORTSUM) {
+    transport.sums.unpack(n, list, domain->dimension, buf);
   }
 }
 
@@ -743,5 +792,5 @@ void PairSPHGrid::finish()
 double PairSPHGrid::memory_usage()
 {
   return Pair::memory_usage() + columns.memory_usage() + windows.memory_usage() + walls.memory_usage() +
-      diffusion.sums.memory_usage() + shifting.sums.memory_usage();
+      diffusion.sums.memory_usage() + shifting.sums.memory_usage() + transport.sums.memory_usage();
 }

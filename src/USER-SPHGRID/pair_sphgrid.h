@@ -11,6 +11,7 @@
      Walls            Adami walls (sphgrid_walls.*)
      Diffusion        delta-SPH density diffusion (sphgrid_diffusion.*)
      Shifting         particle shifting (sphgrid_shifting.*)
+     Transport        the transport velocity (sphgrid_transport.*)
    The pair loops themselves are in sphgrid_loops.cpp; their optional
    terms in sphgrid_terms.h.
 ------------------------------------------------------------------------- */
@@ -30,6 +31,7 @@ PairStyle(sphgrid,PairSPHGrid);
 #include "sphgrid_grid.h"
 #include "sphgrid_model.h"
 #include "sphgrid_shifting.h"
+#include "sphgrid_transport.h"
 #include "sphgrid_walls.h"
 #include "sphgrid_windows.h"
 
@@ -58,7 +60,7 @@ class PairSPHGrid : public Pair {
   enum { NO_VISCOSITY, MORRIS_VISCOSITY };
   enum CommStage {
     COMM_RHO, COMM_WALLSUM, COMM_WALLSTATE, COMM_DRHO, COMM_WALLDIRECTION, COMM_WALLDEPTH,
-    COMM_GRADSUM, COMM_GRADIENT, COMM_SHIFTSUM, COMM_SURFACE, COMM_NEARSUM
+    COMM_GRADSUM, COMM_GRADIENT, COMM_SHIFTSUM, COMM_SURFACE, COMM_NEARSUM, COMM_TRANSPORTSUM
   };
 
   // the pair_style keywords: the one place of their defaults
@@ -74,6 +76,7 @@ class PairSPHGrid : public Pair {
     SPHGrid::Walls::Settings walls;
     SPHGrid::Diffusion::Settings diffusion;
     SPHGrid::Shifting::Settings shifting;
+    SPHGrid::Transport::Settings transport;
     bool artificial() const { return av_alpha > 0.0 || av_beta > 0.0; }
   };
   Settings set;
@@ -85,6 +88,7 @@ class PairSPHGrid : public Pair {
   SPHGrid::Walls walls;
   SPHGrid::Diffusion diffusion;
   SPHGrid::Shifting shifting;
+  SPHGrid::Transport transport;
   double shift_spacing;    // the mean particle spacing of the shifting's W(dx), at init
   FixSPHGrid *fix;
   CommStage stage;
@@ -99,7 +103,10 @@ class PairSPHGrid : public Pair {
   void wall_state();
   void check_wall_thickness();
   void diffusion_state();
-  void shift();
+  // the shifting pass; given: u_s is already in fix sphgrid's shifting state (the
+  // transport velocity's), only its velocity and density corrections are made
+  void shift(bool given = false);
+  void transport_velocity();
 
   // the passes of the pair loops (sphgrid_loops.cpp)
   void density_summation();

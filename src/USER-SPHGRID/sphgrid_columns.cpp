@@ -268,7 +268,8 @@ double Columns::memory_usage() const
 
 /* ---------------------------------------------------------------------- */
 
-SumColumns::SumColumns(LAMMPS *lmp, const char *name_) : Pointers(lmp), name(name_), store(nullptr), nmax(0)
+SumColumns::SumColumns(LAMMPS *lmp, const char *name_, int ncol_) :
+    Pointers(lmp), name(name_), store(nullptr), nmax(0), ncol(ncol_ < NMAX ? ncol_ : NMAX)
 {
   for (auto &s : sum) s = nullptr;
 }
@@ -284,9 +285,9 @@ void SumColumns::grow(int n)
   nmax = atom->nmax > n ? atom->nmax : n;
   memory->destroy(store);
   const bigint len = nmax + LANES;
-  memory->create(store, NMAX * len, name);
-  for (bigint k = 0; k < NMAX * len; k++) store[k] = 0.0;
-  for (int c = 0; c < NMAX; c++) sum[c] = store + c * len;
+  memory->create(store, ncol * len, name);
+  for (bigint k = 0; k < ncol * len; k++) store[k] = 0.0;
+  for (int c = 0; c < ncol; c++) sum[c] = store + c * len;
 }
 
 int SumColumns::pack(int first, int n, int ns, double *buf) const
@@ -312,5 +313,5 @@ void SumColumns::clear(int n, int ns)
 
 double SumColumns::memory_usage() const
 {
-  return store ? double(NMAX) * (nmax + LANES) * sizeof(double) : 0.0;
+  return store ? double(ncol) * (nmax + LANES) * sizeof(double) : 0.0;
 }

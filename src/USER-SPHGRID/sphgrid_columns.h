@@ -152,7 +152,8 @@ namespace SPHGrid {
   class SumColumns : protected Pointers {
    public:
     static constexpr int NMAX = 28;
-    SumColumns(class LAMMPS *lmp, const char *name);
+    // (with storage for the first ncol columns)
+    SumColumns(class LAMMPS *lmp, const char *name, int ncol = NMAX);
     ~SumColumns() override;
     void grow(int n);
     double *const *col() const { return sum; }
@@ -167,7 +168,7 @@ namespace SPHGrid {
     const char *name;
     double *sum[NMAX];
     double *store;
-    int nmax;
+    int nmax, ncol;
   };
 
 }    // namespace SPHGrid

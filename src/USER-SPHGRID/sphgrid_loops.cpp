@@ -487,8 +487,8 @@ template <int DIM, class SHAPE, bool VARH> void PairSPHGrid::eval_density()
 void PairSPHGrid::forces()
 {
   model.kernel.dispatch([&](auto dim, auto shape) {
-    dispatch_bits<NTERMS>(terms & FORCE_TERMS, [&](auto bits) {
-      eval_forces<decltype(dim)::value, decltype(shape), decltype(bits)::value>();
+    dispatch_bits<NFORCE_TERMS>(force_index(terms & FORCE_TERMS), [&](auto bits) {
+      eval_forces<decltype(dim)::value, decltype(shape), force_terms(decltype(bits)::value)>();
     });
   });
 }
@@ -503,9 +503,14 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
   // one mass m and viscosity mu for all: m_j = m leaves every pair term, and
   // m_j (mu_i + mu_j) / (rho_i rho_j) = m 2 mu / (rho_i rho_j)
   constexpr bool ONE = TERMS & ONE_MASS;
+  // the transport velocity's background-pressure sums (sphgrid_transport.h)
+  constexpr bool TRANS = TERMS & TRANSPORT;
   const double kappa = SHAPE::kappa;
 
   double *const f0 = &atom->f[0][0];
+  double *const *const tsum = transport.sums.col();
+  double *const TX = TRANS ? tsum[0] : nullptr, *const TY = TRANS ? tsum[1] : nullptr;
+  double *const TZ = TRANS && DIM == 3 ? tsum[2] : nullptr;
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   const double *const X = columns.col[Columns::CX], *const Y = columns.col[Columns::CY], *const Z = columns.col[Columns::CZ];
   const double *const VX = columns.col[Columns::CVX], *const VY = columns.col[Columns::CVY], *const VZ = columns.col[Columns::CVZ];
@@ -540,9 +545,10 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
     const double mi = pi.m * inv_ftm2v * m_j;
     const double mi_gscale_u = mi * gscale_u;
     const double murho_i = (ONE ? two_mu : pi.mu) * pi.rhoinv;
+    const double rho2inv_i = pi.rhoinv * pi.rhoinv;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0;
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
 
     // One pair: the force on i (fx, fy, fz).
     // Branch-free, so that the loop below vectorises: a pair outside the
@@ -551,8 +557,10 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
     // The j side comes weighted by m_j (the columns m p / rho^2, m / rho,
     // m mu / rho), so that m_j costs no multiplication here.
     // (captures by value: the stores to the force sums cannot alias them)
+    // With TRANS also (tx, ty, tz), the pair's share of m_i a_b / (p_b ftm2v):
+    // - m_j (1/rho_i^2 + 1/rho_j^2) m_i grad_i W_ij (sphgrid_transport.h).
     const auto pair = [=](int j, double dx, double dy, double dz, bool valid, double &fx, double &fy,
-                          double &fz) SPHGRID_INLINE {
+                          double &fz, double &tx, double &ty, double &tz) SPHGRID_INLINE {
       const double rsq = DIM == 3 ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
       double hbar, hinv, suppsq, mi_gscale;
       if (VARH) {
@@ -611,13 +619,22 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
       fx *= g;
       fy *= g;
       fz *= g;
+      if (TRANS) {
+        const double rj = RHOINV[j];
+        const double tg = -g * (rho2inv_i + rj * rj) * (ONE ? 1.0 : M[j]);
+        tx = tg * dx;
+        ty = tg * dy;
+        tz = DIM == 3 ? tg * dz : 0.0;
+      } else
+        tx = ty = tz = 0.0;
     };
 
     if (!evflag) {
       double accx[LANES] = {}, accy[LANES] = {}, accz[LANES] = {};
+      double acctx[LANES] = {}, accty[LANES] = {}, acctz[LANES] = {};
       for_neighbors(ii, i, [&](int k, int j, bool valid) SPHGRID_INLINE {
-        double fx, fy, fz;
-        pair(j, pi.x[0] - X[j], pi.x[1] - Y[j], DIM == 3 ? pi.z - Z[j] : 0.0, valid, fx, fy, fz);
+        double fx, fy, fz, tx, ty, tz;
+        pair(j, pi.x[0] - X[j], pi.x[1] - Y[j], DIM == 3 ? pi.z - Z[j] : 0.0, valid, fx, fy, fz, tx, ty, tz);
         accx[k] += fx;
         accy[k] += fy;
         // the j of one window are distinct, so the updates of its sums do
@@ -628,17 +645,32 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
           accz[k] += fz;
           FZ[j] -= fz;
         }
+        if (TRANS) {
+          acctx[k] += tx;
+          accty[k] += ty;
+          TX[j] -= tx;
+          TY[j] -= ty;
+          if (DIM == 3) {
+            acctz[k] += tz;
+            TZ[j] -= tz;
+          }
+        }
       });
       fxi = lane_sum(accx);
       fyi = lane_sum(accy);
       if (DIM == 3) fzi = lane_sum(accz);
+      if (TRANS) {
+        txi = lane_sum(acctx);
+        tyi = lane_sum(accty);
+        if (DIM == 3) tzi = lane_sum(acctz);
+      }
     } else {
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
         const double dx = pi.x[0] - X[j], dy = pi.x[1] - Y[j];
         const double dz = DIM == 3 ? pi.z - Z[j] : 0.0;
-        double fx, fy, fz;
-        pair(j, dx, dy, dz, true, fx, fy, fz);
+        double fx, fy, fz, tx, ty, tz;
+        pair(j, dx, dy, dz, true, fx, fy, fz, tx, ty, tz);
         fxi += fx;
         fyi += fy;
         fzi += fz;
@@ -647,12 +679,27 @@ template <int DIM, class SHAPE, int TERMS> void PairSPHGrid::eval_forces()
           f0[3 * j + 1] -= fy;
           f0[3 * j + 2] -= fz;
         }
+        if (TRANS) {
+          txi += tx;
+          tyi += ty;
+          tzi += tz;
+          if (newton_pair || j < nlocal) {
+            TX[j] -= tx;
+            TY[j] -= ty;
+            if (DIM == 3) TZ[j] -= tz;
+          }
+        }
         ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, fz, dx, dy, dz);
       }
     }
     f0[3 * i] += fxi;
     f0[3 * i + 1] += fyi;
     f0[3 * i + 2] += fzi;
+    if (TRANS) {
+      TX[i] += txi;
+      TY[i] += tyi;
+      if (DIM == 3) TZ[i] += tzi;
+    }
   }
 
   // with newton off, a ghost j's share is computed by its owner

@@ -84,18 +84,21 @@ int Shifting::classify(int nlocal, int dim, int groupbit, int wallbit, double *s
 }
 
 void Shifting::finish(int nlocal, int nall, int dim, int groupbit, int wallbit, const double *h, double *us,
-                      bool near)
+                      bool near, bool given)
 {
   const int *mask = atom->mask;
   double **v = atom->v;
-  double umax = 0.0, u_all;
-  for (int i = 0; i < nlocal; i++)
-    if (in_fluid(mask, i, groupbit, wallbit)) {
-      const double u2 = v[i][0] * v[i][0] + v[i][1] * v[i][1] + (dim == 3 ? v[i][2] * v[i][2] : 0.0);
-      umax = umax > u2 ? umax : u2;
-    }
-  MPI_Allreduce(&umax, &u_all, 1, MPI_DOUBLE, MPI_MAX, world);
-  const double U = std::sqrt(u_all);
+  double U = 0.0;
+  if (!given) {
+    double umax = 0.0, u_all;
+    for (int i = 0; i < nlocal; i++)
+      if (in_fluid(mask, i, groupbit, wallbit)) {
+        const double u2 = v[i][0] * v[i][0] + v[i][1] * v[i][1] + (dim == 3 ? v[i][2] * v[i][2] : 0.0);
+        umax = umax > u2 ? umax : u2;
+      }
+    MPI_Allreduce(&umax, &u_all, 1, MPI_DOUBLE, MPI_MAX, world);
+    U = std::sqrt(u_all);
+  }
 
   const int nb = dim == 3 ? 6 : 3;
   double *const *s = sums.col();
@@ -105,28 +108,34 @@ void Shifting::finish(int nlocal, int nall, int dim, int groupbit, int wallbit, 
     // (u . grad) of v (rows 0 .. dim-1) and of rho (row dim)
     double change[4] = {0.0, 0.0, 0.0, 0.0};
     if (in_fluid(mask, i, groupbit, wallbit)) {
-      double C[3], S[3];
-      double cc = 0.0, sc = 0.0;
-      for (int k = 0; k < dim; k++) {
-        C[k] = s[nb + k][i];
-        S[k] = s[nb + dim + k][i];
-        cc += C[k] * C[k];
-        sc += S[k] * C[k];
-      }
-      // near a free surface: only the part tangential to it (normal -C/|C|)
-      if (near && close[i] > 0.0 && cc > 0.0)
-        for (int k = 0; k < dim; k++) S[k] -= sc / cc * C[k];
-      const double f = -settings.A * U * h[i];
-      for (int k = 0; k < dim; k++) u[k] = f * S[k];
-      // no shift toward a wall: C_w points to it
-      double uw = 0.0, ww = 0.0;
+      // the wall particles' part of C (C_w) and the density gradient's sums after it
       const int cw = nb + 2 * dim + dim * dim;
-      for (int k = 0; k < dim; k++) {
-        uw += u[k] * s[cw + k][i];
-        ww += s[cw + k][i] * s[cw + k][i];
+      if (given) {
+        // another term's u_s (the transport velocity): only the corrections
+        for (int k = 0; k < dim; k++) u[k] = us[NSTATE * i + k];
+      } else {
+        double C[3], S[3];
+        double cc = 0.0, sc = 0.0;
+        for (int k = 0; k < dim; k++) {
+          C[k] = s[nb + k][i];
+          S[k] = s[nb + dim + k][i];
+          cc += C[k] * C[k];
+          sc += S[k] * C[k];
+        }
+        // near a free surface: only the part tangential to it (normal -C/|C|)
+        if (near && close[i] > 0.0 && cc > 0.0)
+          for (int k = 0; k < dim; k++) S[k] -= sc / cc * C[k];
+        const double f = -settings.A * U * h[i];
+        for (int k = 0; k < dim; k++) u[k] = f * S[k];
+        // no shift toward a wall: C_w points to it
+        double uw = 0.0, ww = 0.0;
+        for (int k = 0; k < dim; k++) {
+          uw += u[k] * s[cw + k][i];
+          ww += s[cw + k][i] * s[cw + k][i];
+        }
+        if (uw > 0.0 && ww > 0.0)
+          for (int k = 0; k < dim; k++) u[k] -= uw / ww * s[cw + k][i];
       }
-      if (uw > 0.0 && ww > 0.0)
-        for (int k = 0; k < dim; k++) u[k] -= uw / ww * s[cw + k][i];
       // grad q = M B^-1 (M the sums of q_j - q_i, B symmetric) for q = v_a
       // and rho, then (u . grad) q; the density's sums follow C_w
       double M[4][3], Binv[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};

@@ -103,9 +103,11 @@ namespace SPHGrid {
     // the rate of their velocity correction (u_s . grad) v into
     // us[NSTATE i + 3 + k] and that of their density u_s . grad rho into
     // us[NSTATE i + 6], u_s tangential where near (the near-surface column)
-    // is set; the sums
+    // is set; with given, u_s is another term's (the transport velocity's),
+    // already in us[NSTATE i + k], and only the corrections are made; the sums
     // are left zero for the next pass
-    void finish(int nlocal, int nall, int dim, int groupbit, int wallbit, const double *h, double *us, bool near);
+    void finish(int nlocal, int nall, int dim, int groupbit, int wallbit, const double *h, double *us, bool near,
+                bool given = false);
 
    private:
     Settings settings;

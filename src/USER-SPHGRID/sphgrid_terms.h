@@ -31,11 +31,16 @@ namespace SPHGrid {
     NTERMS = 32,       // the force loop's bit patterns
     DIFFUSION = 32,    // delta-SPH density diffusion in the continuity rate (sphgrid_diffusion.h)
     NRATE_TERMS = 64,  // the continuity rate's bit patterns
-    SHIFTING = 64      // particle shifting: a pass of its own (sphgrid_shifting.h)
+    SHIFTING = 64,     // particle shifting: a pass of its own (sphgrid_shifting.h)
+    TRANSPORT = 128    // the transport velocity: sums of the force loop (sphgrid_transport.h)
   };
   // the terms of the continuity rate (it has no viscosity) and of the forces
   static constexpr int RATE_TERMS = WALL | VARIABLE_H | ONE_MASS | DIFFUSION;
-  static constexpr int FORCE_TERMS = VISCOSITY | ARTIFICIAL | WALL | VARIABLE_H | ONE_MASS;
+  static constexpr int FORCE_TERMS = VISCOSITY | ARTIFICIAL | WALL | VARIABLE_H | ONE_MASS | TRANSPORT;
+  // the force loop's bit patterns, TRANSPORT as bit 5 (force_index(), force_terms())
+  static constexpr int NFORCE_TERMS = 2 * NTERMS;
+  constexpr int force_index(int terms) { return (terms & (NTERMS - 1)) | ((terms & TRANSPORT) ? NTERMS : 0); }
+  constexpr int force_terms(int index) { return (index & (NTERMS - 1)) | ((index & NTERMS) ? TRANSPORT : 0); }
 
   // what a deck switched on, as Term bits
   struct TermFlags {
@@ -46,12 +51,13 @@ namespace SPHGrid {
     bool one_mass;      // one mass and one viscosity for every particle
     bool diffusion;     // a density diffusion model is on (continuity density only)
     bool shifting;      // particle shifting is on
+    bool transport;     // the transport velocity is on
   };
   inline int derive_terms(const TermFlags &f)
   {
     return (f.viscosity ? VISCOSITY : 0) | (f.artificial ? ARTIFICIAL : 0) | (f.walls ? WALL : 0) |
         (f.variable_h ? VARIABLE_H : 0) | (f.one_mass ? ONE_MASS : 0) | (f.diffusion ? DIFFUSION : 0) |
-        (f.shifting ? SHIFTING : 0);
+        (f.shifting ? SHIFTING : 0) | (f.transport ? TRANSPORT : 0);
   }
 
   namespace Detail {

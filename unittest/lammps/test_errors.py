@@ -122,6 +122,13 @@ CASES = {
     "shifting-max-missing": (deck(pair="cubic shifting sun 4 max"), MISSING),
     "shifting-surface-text": (deck(pair="cubic shifting sun 4 surface maybe"), "Expected boolean parameter instead of 'maybe'"),
     "shifting-surface-no-cap": (deck(pair="cubic shifting sun 4 surface no"), "pair_style sphgrid shifting sun ... surface no needs a cap, max F"),
+    "transport-zero": (deck(pair="cubic transport 0"), "pair_style sphgrid transport 0: the background pressure p_b must be > 0"),
+    "transport-negative": (deck(pair="cubic transport -5"), "the background pressure p_b must be > 0"),
+    "transport-missing": (deck(pair="cubic transport"), MISSING),
+    "transport-text": (deck(pair="cubic transport high"), "Expected floating point parameter instead of 'high'"),
+    "transport-correct-text": (deck(pair="cubic transport 1 correct maybe"), "Expected boolean parameter instead of 'maybe'"),
+    "transport-correct-missing": (deck(pair="cubic transport 1 correct"), MISSING),
+    "transport-and-shifting": (deck(pair="cubic transport 1 shifting sun 4"), "pair_style sphgrid transport and shifting both move the particles off the flow to regularise them: use one of them"),
     # h = 0.3 dx: the mean spacing lies outside the support 2h
     "shifting-h-small": (deck(pair="cubic shifting sun 4", fix="h 3e-4"), "pair_style sphgrid shifting: the mean particle spacing (m/rho0)^(1/d) = 0.001 is not inside the smallest support 0.0006"),
     "accel-missing": (deck(pair="cubic wall walls adami noslip accel 0 -9.8"), MISSING),
@@ -133,7 +140,7 @@ CASES = {
     "prune-missing": (deck(pair="cubic prune"), MISSING),
     # the deck's skin is 1e-4
     "prune-above-skin": (deck(pair="cubic prune 2e-4"), "pair_style sphgrid prune 0.0002 is larger than the neighbor skin 0.0001"),
-    "pair-keyword": (deck(pair="cubic shift yes"), "Unknown pair_style sphgrid keyword 'shift': use density, viscosity, eta, artificial, wall, accel, diffusion, shifting, bins, eps or prune"),
+    "pair-keyword": (deck(pair="cubic shift yes"), "Unknown pair_style sphgrid keyword 'shift': use density, viscosity, eta, artificial, wall, accel, diffusion, shifting, transport, bins, eps or prune"),
     # pair_coeff
     "coeff-unlike-types": (deck(coeff="1 2 tait 1000.0 10.0 7.0", ntypes=2), "pair sphgrid sets a material per particle type; give the same type or range twice"),
     "coeff-eos": (deck(coeff="* * ideal 1000.0 10.0"), "Unknown equation of state 'ideal' in pair_coeff for pair sphgrid: use tait or linear"),

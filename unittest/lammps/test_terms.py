@@ -276,6 +276,24 @@ def shift_formula(x, i, dim, h, box, A, U, R=0.2):
     return -A * U * h * s.sum(axis=0)
 
 
+def run_displaced_lattice(lmp, dim, n, pair, U, dt):
+    """A periodic n^dim lattice at rho0 (p = 0: no force) with pair_style
+    sphgrid's options pair, moving uniformly with U along x, the particle k
+    in the middle displaced by 0.2 dx toward its +x neighbour; one step of
+    dt. Returns x0, k, x1, v1 and u_s = (x1 - x0) / dt - U, the shift of the
+    drift."""
+    commands(lmp, slab_deck(dim, n, pair, "p p p"))
+    x0 = gather(lmp, "x", 3)
+    k = n // 2 * (1 + n + (n * n if dim == 3 else 0))     # a particle inside
+    x0[k, 0] += 0.2 * DX
+    scatter(lmp, "x", x0, 3)
+    scatter(lmp, "v", np.tile([U, 0.0, 0.0], (len(x0), 1)), 3)
+    lmp.command(f"timestep {dt}")
+    lmp.command("run 1")
+    x1, v1 = gather(lmp, "x", 3), gather(lmp, "v", 3)
+    return x0, k, x1, v1, (x1 - x0) / dt - np.array([U, 0.0, 0.0])
+
+
 @pytest.mark.parametrize("dim", [2, 3])
 def test_shift_of_a_displaced_particle_is_suns(lmp, dim):
     # A periodic lattice at rho0 (p = 0: no force) moving uniformly with U,
@@ -284,17 +302,8 @@ def test_shift_of_a_displaced_particle_is_suns(lmp, dim):
     # (to the rounding of the sums relative to the single terms, 1e-10).
     n = 8 if dim == 2 else 6
     A, U, dt, h = 4.0, 1.0, 1.0e-6, 1.3 * DX
-    commands(lmp, slab_deck(dim, n, f"shifting sun {A}", "p p p"))
-    x0 = gather(lmp, "x", 3)
-    k = n // 2 * (1 + n + (n * n if dim == 3 else 0))     # a particle inside
-    x0[k, 0] += 0.2 * DX
-    scatter(lmp, "x", x0, 3)
-    scatter(lmp, "v", np.tile([U, 0.0, 0.0], (len(x0), 1)), 3)
-    lmp.command(f"timestep {dt}")
-    lmp.command("run 1")
-    x1 = gather(lmp, "x", 3)
+    x0, k, _, _, us = run_displaced_lattice(lmp, dim, n, f"shifting sun {A}", U, dt)
     box = np.array([n * DX] * 3)
-    us = (x1 - x0) / dt - np.array([U, 0.0, 0.0])
     expected = shift_formula(x0, k, dim, h, box, A, U)
     assert np.linalg.norm(expected) > 1e-3 * U          # a shift that matters
     assert expected[0] < 0.0                              # back, away from the neighbour it approached
@@ -386,6 +395,42 @@ def test_surface_no_shifts_a_surface_outward(lmp):
     assert np.abs(us[:, 0]).max() <= 1e-8 * scale            # along the surface: symmetric
 
 
+def background_acceleration(x, i, dim, h, box, pb):
+    """a_b of particle i (sphgrid_transport.h) on a periodic box at rho0:
+    -p_b sum_j m (2 / rho0^2) grad_i W_ij, p_b = P rho0 c0^2."""
+    d = x[i, :dim] - x[:, :dim]
+    d -= box[:dim] * np.round(d / box[:dim])
+    r = np.sqrt((d**2).sum(axis=1))
+    inside = (r < 2.0 * h) & (np.arange(len(x)) != i)
+    _, f = wendland_c2(dim, r[inside], h)
+    m = RHO0 * DX**dim
+    return -pb * RHO0 * C0**2 * m * 2.0 / RHO0**2 * (f[:, None] * d[inside]).sum(axis=0)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_transport_velocity_is_adamis(lmp, dim):
+    # A periodic lattice at rho0 (p = 0: no force) moving uniformly with U,
+    # one particle displaced by 0.2 dx (pair_style sphgrid transport P):
+    # after one step every particle moved by dt (U + dt/2 a_b), a_b the
+    # background pressure's acceleration of the start (sphgrid_transport.h),
+    # and its velocity is still U (the transport velocity moves the
+    # particles, not the momentum). The sum of m u_s is 0 (a_b is a pair
+    # sum, antisymmetric), to the rounding of the terms.
+    n = 8 if dim == 2 else 6
+    pb, U, dt, h = 1.0, 1.0, 1.0e-6, 1.3 * DX
+    x0, k, _, v1, us = run_displaced_lattice(lmp, dim, n, f"transport {pb}", U, dt)
+    box = np.array([n * DX] * 3)
+    expected = np.array([0.5 * dt * background_acceleration(x0, j, dim, h, box, pb) for j in range(len(x0))])
+    scale = np.abs(expected).max()
+    assert scale > 1e-6 * U                    # a transport velocity that shows
+    assert expected[k, 0] < 0.0                # back, away from the neighbour it approached
+    # (x1 - x0 carries the rounding of x, 1e-16 of 8 dx, over dt)
+    tol = 1e-15 * n * DX / dt
+    np.testing.assert_allclose(us[:, :dim], expected, rtol=1e-9, atol=tol + 1e-9 * scale)
+    np.testing.assert_allclose(v1[:, :dim], np.tile([U, 0.0, 0.0][:dim], (len(x0), 1)), rtol=0, atol=1e-12 * U)
+    assert abs(us[:, :dim].sum(axis=0)).max() <= len(x0) * (tol + 1e-12 * scale)
+
+
 def wall_slab_deck(n, layers, h, pair):
     """n x n fluid particles of spacing DX on `layers` rows of Adami wall,
     periodic in x, a free surface above; `pair` after the wall keyword."""
@@ -449,15 +494,47 @@ def test_wall_pressure_does_not_shift_the_fluid(lmp):
     assert np.abs(us[~wall]).max() <= 1e-8 * scale
 
 
-def test_shifted_particle_takes_the_velocity_of_its_new_place(lmp):
+def test_transport_velocity_at_a_wall_and_a_surface(lmp):
+    # pair_style sphgrid transport P on a perfect lattice slab of fluid at
+    # rho0 over a lattice wall (periodic in x, a free surface on top), the
+    # fluid moving with U along x: the wall particles fill the kernel and do
+    # not move, so a fluid particle whose support holds only lattice (the
+    # rows next to the wall) has a_b = 0 to the rounding of the sums, while
+    # the top row, its kernel half empty, is driven out of the fluid (up,
+    # not along): why the doc restricts transport to confined flows.
+    n, layers, P, U, dt, h = 8, 4, 1.0, 1.0, 1.0e-6, 1.3 * DX
+    commands(lmp, wall_slab_deck(n, layers, h, f"transport {P}"))
+    x0 = gather(lmp, "x", 3)
+    wall, v, f0 = start_over_wall(lmp, x0, U, dt)
+    lmp.command("run 1")
+    x1 = gather(lmp, "x", 3)
+    kick = 0.5 * dt * f0 / (RHO0 * DX**2)
+    kick[wall] = 0.0
+    us = (x1 - x0) / dt - v - kick
+    assert np.array_equal(x1[wall], x0[wall])              # the walls do not move
+    # one neighbour's share of u_s at the distance DX (sphgrid_transport.h)
+    _, f = wendland_c2(2, np.array([DX]), h)
+    scale = 0.5 * dt * P * RHO0 * C0**2 * RHO0 * DX**2 * 2.0 / RHO0**2 * abs(f[0]) * DX
+    inside = ~wall & (x0[:, 1] + 2.0 * h < (n - 0.5) * DX)  # supports hold no gap
+    top = ~wall & (x0[:, 1] > (n - 1) * DX)
+    assert inside.sum() >= 3 * n and top.sum() == n
+    assert np.abs(us[inside, :2]).max() <= 1e-8 * scale
+    assert us[top, 1].min() > 0.1 * scale                   # out of the fluid
+    assert np.abs(us[top, 0]).max() <= 1e-8 * scale
+
+
+@pytest.mark.parametrize("term", ["shifting sun 4", "transport 1", "transport 1 correct no"])
+def test_shifted_particle_takes_the_velocity_of_its_new_place(lmp, term):
     # A linear shear v = (gamma y, 0) in a slab (periodic in x, free in y),
     # at rho0 and mu = 0: no force acts at the start. One particle displaced
     # inside is shifted by dt u_s, and its velocity must become the flow's at
     # the new place, v + dt (u_s . grad) v = v + dt gamma u_s,y x^ (the Taylor
     # series with the renormalised gradient, exact for a linear field), to
-    # the rounding of the sums (1e-9 of the change).
-    n, A, gamma, dt, h = 10, 4.0, 100.0, 1.0e-6, 1.3 * DX
-    commands(lmp, slab_deck(2, n, f"shifting sun {A}", "p f p"))
+    # the rounding of the sums (1e-9 of the change). The transport velocity
+    # (its u_s is dt/2 a_b) makes the same correction (sphgrid_transport.h),
+    # and with correct no none: the particle keeps its velocity.
+    n, gamma, dt, h = 10, 100.0, 1.0e-6, 1.3 * DX
+    commands(lmp, slab_deck(2, n, term, "p f p"))
     x0 = gather(lmp, "x", 3)
     k = n // 2 * (1 + n)
     x0[k, 0] += 0.2 * DX
@@ -475,8 +552,9 @@ def test_shifted_particle_takes_the_velocity_of_its_new_place(lmp):
     us = (x1[k] - x0[k]) / dt - v1[k]
     assert abs(us[1]) > 1e-4 * gamma * DX            # a shift across the shear that matters
     dv = v1[k] - v0[k]
-    np.testing.assert_allclose(dv[0], dt * gamma * us[1], rtol=1e-6)
-    assert abs(dv[1]) <= 1e-6 * abs(dv[0])
+    expected = 0.0 if term.endswith("correct no") else dt * gamma * us[1]
+    np.testing.assert_allclose(dv[0], expected, rtol=1e-6, atol=1e-6 * dt * gamma * abs(us[1]))
+    assert abs(dv[1]) <= 1e-6 * dt * gamma * abs(us[1])
 
 
 def test_shifted_particle_takes_the_density_of_its_new_place():
