@@ -422,6 +422,11 @@ void PairSPHGrid::init_style()
                  "W(dx) needs h > dx / {}", shift_spacing, support, model.kernel.name(), model.h_min,
                  model.kernel.support());
   }
+  if (transport.on() && walls.on() && model.continuity() && comm->me == 0)
+    error->warning(FLERR, "pair_style sphgrid transport with walls and density continuity: the "
+                   "continuity density does not follow the particles' transport velocity, and in "
+                   "examples/cavity the vortex comes out far too weak; use density summation there "
+                   "(Adami et al. 2013), or shifting");
   if (diffusion.kind() == Diffusion::FOURTAKAS && comm->me == 0 && set.walls.accel[0] == 0.0 &&
       set.walls.accel[1] == 0.0 && set.walls.accel[2] == 0.0)
     error->warning(FLERR, "pair_style sphgrid diffusion fourtakas without accel: no hydrostatic "

@@ -243,6 +243,13 @@ def test_wall_group_inside_fix_group_warns(tmp_path):
     assert "WARNING: pair sphgrid: 24 particles of wall group 'walls' are also in the group of fix sphgrid" in r.out
 
 
+@pytest.mark.parametrize("density,warns", [("continuity", True), ("summation", False)])
+def test_transport_with_walls_and_continuity_warns(tmp_path, density, warns):
+    r = run_lmp(deck(pair=f"wendland/c2 density {density} wall walls adami noslip transport 10"), tmp_path).ok()
+    warning = "WARNING: pair_style sphgrid transport with walls and density continuity"
+    assert (warning in r.out) == warns
+
+
 @pytest.mark.parametrize("nx,h,extra", [
     (2, 0.0013, ""),       # a box of less than one support in x: the periodic images are summed (not an error)
     (8, 0.0165, ""),       # h twice the box, 1721 half-list entries: just inside neigh_modify one 2000
