@@ -86,7 +86,8 @@ DEPENDENCIES = ("mass", "timestep", "atom_style", "dimension", "neighbor", "set"
 # compute sphgrid/atom: put where another style (or another position) expects
 # something else.
 STYLE_KEYWORDS = ("density", "viscosity", "eta", "artificial", "wall", "accel", "bins", "eps",
-                  "diffusion", "molteni", "antuono", "fourtakas", "shifting", "sun",
+                  "diffusion", "molteni", "antuono", "fourtakas", "shifting", "sun", "surface", "max",
+                  "transport", "correct",
                   "summation", "adami", "noslip", "freeslip", "paper", "lammps", "morris", "none",
                   "tait", "linear", "pb", "mu",
                   "h", "adaptive", "cfl", "viscous", "force", "safety", "dtmax", "dtmin",
