@@ -31,8 +31,11 @@
    continuity equation does not see u_s either). Left out: the part
    v div(rho u_s) / rho, of second order in the disorder. With correct no
    the particles move by u_s and carry their v and rho unchanged: one pass
-   cheaper, and the flow is advected by u_s across its own shear
-   (examples/cavity: the vortex too weak at Re 1000).
+   cheaper, and as accurate on examples/taylor-green.
+   With walls it needs density summation (Adami et al.'s density, which
+   follows the particles): with the continuity density the lid-driven
+   cavity loses its vortex, with or without the correction
+   (examples/cavity; pair sphgrid warns).
 
    pair sphgrid owns the communication: with newton on, the ghosts' shares
    of the sums come back by a reverse communication of dim values.
