@@ -48,18 +48,22 @@ def test_cavity_deck_against_ghia_coarse(tmp_path):
 
 
 def test_cavity_deck_takes_the_optional_terms(tmp_path):
-    """'none' leaves a keyword out of the pair_style line; a model puts it in with its value."""
+    """'none' (or 0) leaves a keyword out of the pair_style line; a model puts it in with its value."""
     base = {"plugin": PLUGIN, "N": 10, "tend": 0.02, "dumpdt": 0}
-    r = run_lmp((DECKS / "in.cavity").read_text(), tmp_path / "off", variables=base).ok()
-    line = [l for l in (tmp_path / "off" / "log.lammps").read_text().splitlines()
-            if l.startswith("pair_style      sphgrid wendland/c2 artificial")][-1]
-    assert "diffusion" not in line and "shifting" not in line, line
-    r = run_lmp((DECKS / "in.cavity").read_text(), tmp_path / "on",
-                variables={**base, "diffusion": "antuono", "delta": 0.1, "shifting": "sun", "A": 2.0}).ok()
-    line = [l for l in (tmp_path / "on" / "log.lammps").read_text().splitlines()
-            if l.startswith("pair_style      sphgrid wendland/c2 artificial")][-1]
-    assert "diffusion antuono 0.1 shifting sun 2.0 wall walls adami noslip" in line, line
+
+    def pair_line(folder, **variables):
+        r = run_lmp((DECKS / "in.cavity").read_text(), tmp_path / folder, variables={**base, **variables}).ok()
+        lines = [" ".join(l.split()) for l in (tmp_path / folder / "log.lammps").read_text().splitlines()
+                 if l.startswith("pair_style      sphgrid wendland/c2 density")]
+        return r, lines[-1]
+
+    _, line = pair_line("off")
+    assert line.startswith("pair_style sphgrid wendland/c2 density continuity artificial 0.0 0.0 wall"), line
+    r, line = pair_line("on", diffusion="antuono", delta=0.1, shifting="sun", A=2.0)
+    assert "diffusion antuono 0.1 shifting sun 2.0 surface yes wall walls adami noslip" in line, line
     assert "cavity-params:" in r.out
+    _, line = pair_line("transport", transport=10, correct="no", density="summation")
+    assert "density summation artificial 0.0 0.0 transport 10 correct no wall walls adami noslip" in line, line
 
 
 def test_cavity_sph_package_deck(tmp_path):
