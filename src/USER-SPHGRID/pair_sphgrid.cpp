@@ -411,7 +411,7 @@ void PairSPHGrid::init_style()
   fix->use_shifting(shifting.on() || transport.on(), 0.0);
   // the corrections of the transport velocity take the shifting's sums, whose
   // anti-clustering part (unused there) needs a W(dx) > 0: h_min is inside every support
-  if (transport.on() && transport.corrected()) shift_spacing = model.h_min;
+  if (transport.corrected()) shift_spacing = model.h_min;
   if (shifting.on()) {
     shift_spacing = shifting.spacing(model, fix->groupbit);
     fix->use_shifting(true, shifting.max_fraction() * shift_spacing);
@@ -455,7 +455,7 @@ void PairSPHGrid::compute(int eflag, int vflag)
   const int nall = atom->nlocal + atom->nghost;
   // (a new pair_style may have changed the columns in use)
   const int optional = (diffusion.on() ? Columns::DIFFUSION : 0) |
-      (diffusion.has_gradient() ? Columns::GRADIENT : 0) | (shifting.on() || (transport.on() && transport.corrected()) ? Columns::SHIFTING : 0);
+      (diffusion.has_gradient() ? Columns::GRADIENT : 0) | (shifting.on() || transport.corrected() ? Columns::SHIFTING : 0);
   const bool reallocated =
       columns.grow(nall, Columns::used_set(set.artificial(), walls.on(), domain->dimension, optional));
   if (walls.on() && (reallocated || !walls.allocated())) {
@@ -591,7 +591,7 @@ void PairSPHGrid::transport_velocity()
     comm->reverse_comm(this, dim);
   }
   transport.finish(model, nlocal, nall, dim, fix->groupbit, walls.groupbit(), update->dt, fix->shift_velocity(),
-                   Shifting::NSTATE, Shifting::NSTATE);
+                   Shifting::NSTATE);
 }
 
 /* ----------------------------------------------------------------------

@@ -16,7 +16,7 @@ Transport::Transport(LAMMPS *lmp) : Pointers(lmp), sums(lmp, "pair:transport", 3
 Transport::~Transport() = default;
 
 void Transport::finish(const Model &model, int nlocal, int nall, int dim, int groupbit, int wallbit,
-                       double dt, double *us, int stride, int nstate)
+                       double dt, double *us, int stride)
 {
   const int *mask = atom->mask, *type = atom->type;
   const double *rmass = atom->rmass, *mass = atom->mass;
@@ -28,7 +28,7 @@ void Transport::finish(const Model &model, int nlocal, int nall, int dim, int gr
     const Material &mat = model.material[type[i]];
     const double f = moved ? scale * mat.rho0 * mat.c0 * mat.c0 / (rmass ? rmass[i] : mass[type[i]]) : 0.0;
     double *u = us + stride * i;
-    for (int k = 0; k < nstate; k++) u[k] = 0.0;
+    for (int k = 0; k < stride; k++) u[k] = 0.0;
     for (int k = 0; k < dim; k++) u[k] = f * s[k][i];
   }
   sums.clear(nall, dim);

@@ -63,7 +63,8 @@ namespace SPHGrid {
     void set(const Settings &s) { settings = s; }
     bool on() const { return settings.pb > 0.0; }
     double background_pressure() const { return settings.pb; }
-    bool corrected() const { return settings.correct; }
+    // on, with the velocity and density corrections (the shifting's sums pass)
+    bool corrected() const { return on() && settings.correct; }
 
     // the force pass's sums per particle: m_i a_b / p_b / ftm2v (dim columns), sum[k][i]
     SumColumns sums;
@@ -71,7 +72,7 @@ namespace SPHGrid {
     // us[stride i + k], their velocity and density corrections (us[stride i
     // + 3 ...]) zero; the sums are left zero for the next pass
     void finish(const Model &, int nlocal, int nall, int dim, int groupbit, int wallbit, double dt,
-                double *us, int stride, int nstate);
+                double *us, int stride);
 
    private:
     Settings settings;
