@@ -153,6 +153,13 @@ void Walls::sum_pairs(const Model &model, const double *rho, const double *p, co
       the kernel-weighted offset of its wall neighbours (normal to a flat
       wall, along the bisector in a corner). Where |m| < 0.05 s c_w (a
       particle midway between two walls) g is not defined and f is skipped.
+      So is a particle whose wall colour is below COLOUR_MIN = 1e-6: its
+      support only touches the wall at its edge (on a lattice whose support
+      is a whole number of spacings the fluid and wall particles of a corner
+      are exactly kappa hbar apart, W = 0 up to round-off, and the bisector
+      of two such touches has D = rc / sqrt(2)). Nothing of its kernel can be
+      cut off: a wall layer it misses lies deeper still, outside its support;
+      the particles nearer the wall, whose colour is larger, are checked.
    2. the deepest wall neighbour along g, D = max_w (x_w - x_f) . g over the
       wall particles inside f's support, r_fw < kappa hbar = rc; s_w =
       (m_w / rho0_w)^(1/d) is the wall's particle spacing.
@@ -173,6 +180,7 @@ void Walls::sum_pairs(const Model &model, const double *rho, const double *p, co
 
 static constexpr double DIRECTION_MIN = 0.05;    // |m| / (s c_w) below which g is undefined
 static constexpr double LAYER_SLACK = 0.25;      // a missing layer allowed within s/4 of rc
+static constexpr double COLOUR_MIN = 1.0e-6;     // a wall colour below this only touches the wall
 
 void Walls::moments(const Model &model, const double *h)
 {
@@ -228,7 +236,7 @@ void Walls::directions(const Model &model)
     const double len = sqrt(s[1] * s[1] + s[2] * s[2] + s[3] * s[3]);
     // the particle's own spacing stands in for the wall's in the threshold
     const double spacing = pow((rmass ? rmass[i] : mass[type[i]]) / model.material[type[i]].rho0, dinv);
-    const bool checked = !(mask[i] & bit) && s[0] > 0.0 && s[0] <= Model::WALL_INSIDE &&
+    const bool checked = !(mask[i] & bit) && s[0] > COLOUR_MIN && s[0] <= Model::WALL_INSIDE &&
         len > DIRECTION_MIN * spacing * s[0];
     for (int k = 1; k <= 3; k++) s[k] = checked ? s[k] / len : 0.0;
   }

@@ -66,6 +66,21 @@ def test_cavity_deck_takes_the_optional_terms(tmp_path):
     assert "density summation artificial 0.0 0.0 transport 10 correct no wall walls adami noslip" in line, line
 
 
+@pytest.mark.parametrize("hdx", [2.0, 2.5, 3.0])
+def test_cavity_corner_whose_support_touches_the_walls_passes_the_thickness_check(tmp_path, hdx):
+    """The fluid and the walls share a lattice, so with a support kappa h = 2 hdx dx of a whole
+    number of spacings the corner particle (L - dx/2, L - dx/2) has two wall particles exactly
+    on the edge of its support (W = 0 up to round-off); the direction of those two touches is
+    the diagonal, along which they lie only kappa h / sqrt(2) deep. At hdx 2.5 the wall
+    thickness check took that for a wall ending short of the support and stopped the run
+    (walls of ceil(kappa hdx) + 1 = 6 layers: thick enough). It now skips a particle whose
+    wall colour is below 1e-6, and the deck's walls pass at every hdx."""
+    r = run_lmp((DECKS / "in.cavity").read_text(), tmp_path, timeout=120,
+                variables={"plugin": PLUGIN, "N": 20, "hdx": hdx, "tend": 0.002, "dumpdt": 0})
+    r.ok()
+    assert "thinner than the support" not in r.out
+
+
 def test_cavity_sph_package_deck(tmp_path):
     """LAMMPS's SPH package on the same scene, short (its long runs leak fluid through the top
     corners, README): it runs a quarter L/U, its lid moves at U through the periodic x (the
