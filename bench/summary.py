@@ -50,6 +50,17 @@ def per_build(result):
     return " (native build; per build, loop time: " + ", ".join(parts) + ")"
 
 
+def slowest_build(result):
+    """The smallest loop speed-up over the SPH package of any build the comparison ran, with
+    that build's name (issue #18: the target holds on every vector ISA); the native rows' own
+    ratio for results with one build."""
+    rows = result["rows"]
+    if not rows or "ours" not in rows[0]:
+        return min(r["ratio_loop"] for r in rows), "native"
+    got = [(o["ratio_loop"], label) for r in rows for label, o in r["ours"].items() if isinstance(o, dict)]
+    return min(got)
+
+
 def builds(sources):
     """One line per distinct build of the sources that recorded one: compiler and flags."""
     seen = {}
@@ -89,20 +100,16 @@ def main():
         if s:
             row(f"O(N) in {dim}D: log-log slope <= 1.05", f"{s['slope']:.3f} ({s['rows'][0]['atoms']} to "
                 f"{s['rows'][-1]['atoms']} particles)", s["slope"] <= 1.05, f"scaling_{dim}d")
-    for name, label in (("speed_vs_sph", "2D"), ("speed_vs_sph_3d", "3D")):
+    # issue #18: at least 2x with every build (AVX2 and AVX-512), in bulk and in the channel
+    for name, label in (("speed_vs_sph", "periodic 2D"), ("speed_vs_sph_3d", "periodic 3D"),
+                        ("channel_vs_sph", "2D channel with walls, Adami against frozen walls")):
         s = load(name)
         if s:
             ratios = [r["ratio_loop"] for r in s["rows"]]
-            row(f"at least 2x faster than the SPH package per step ({label})",
-                f"{min(ratios):.2f}x to {max(ratios):.2f}x{per_build(s)}", min(ratios) >= 2.0, name)
-    s = load("channel_vs_sph")
-    if s:
-        ratios = [r["ratio_loop"] for r in s["rows"]]
-        sources.append("channel_vs_sph")
-        lines.append(f"| against the SPH package in a channel with walls (Adami against frozen walls, N = "
-                     f"{', '.join(str(r['N']) for r in s['rows'])}): report the ratio | "
-                     f"{min(ratios):.2f}x to {max(ratios):.2f}x{per_build(s)} | - | channel_vs_sph "
-                     f"({s['date']}) | {machine('channel_vs_sph')} |")
+            worst, which = slowest_build(s)
+            row(f"at least 2x faster than the SPH package per step with every build ({label})",
+                f"{min(ratios):.2f}x to {max(ratios):.2f}x{per_build(s)}; slowest: {which} {worst:.2f}x",
+                worst >= 2.0, name)
     s = load("speed_vs_rheo")
     if s:
         per = [r["ratio_per_particle_step"] for r in s["rows"]]
