@@ -48,10 +48,11 @@ foreach(np 2 3 4)
     ENVIRONMENT "${SPHGRID_TEST_ENV};SPHGRID_NP=${np}")
 endforeach()
 
-# every pair loop vectorised (GCC's vectoriser report), for a build for this
-# CPU (GCC 12 vectorises them for AVX-512; for AVX2 or plain x86-64 they stay
-# scalar, so the check runs where -march=native has AVX-512); sanitizers
-# change what the vectoriser can do
+# every pair loop vectorised at full width (GCC's vectoriser report), for a
+# build for this CPU where -march=native has AVX-512 (the gathered blocks'
+# scatter stores need it), and for the portable AVX2 build (-march=x86-64-v3,
+# compiled here whatever the CPU: the window loops in 32-byte vectors, the
+# blocks scalar); sanitizers change what the vectoriser can do
 include(CheckCXXSourceCompiles)
 set(CMAKE_REQUIRED_FLAGS -march=native)
 check_cxx_source_compiles("#ifndef __AVX512F__\n#error no AVX-512\n#endif\nint main() { return 0; }"
@@ -59,8 +60,13 @@ check_cxx_source_compiles("#ifndef __AVX512F__\n#error no AVX-512\n#endif\nint m
 unset(CMAKE_REQUIRED_FLAGS)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND SPHGRID_NATIVE AND SPHGRID_NATIVE_AVX512 AND NOT SPHGRID_SANITIZE)
   add_test(NAME vectorised COMMAND ${SPHGRID_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_vectorised.py
-    ${CMAKE_BINARY_DIR}/compile_commands.json ${SPHGRID_DIR}/sphgrid_loops.cpp)
+    --min-bytes 32 ${CMAKE_BINARY_DIR}/compile_commands.json ${SPHGRID_DIR}/sphgrid_loops.cpp)
   set_tests_properties(vectorised PROPERTIES LABELS unit)
+endif()
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 11 AND NOT SPHGRID_SANITIZE)
+  add_test(NAME vectorised_avx2 COMMAND ${SPHGRID_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_vectorised.py
+    --march x86-64-v3 --min-bytes 32 ${CMAKE_BINARY_DIR}/compile_commands.json ${SPHGRID_DIR}/sphgrid_loops.cpp)
+  set_tests_properties(vectorised_avx2 PROPERTIES LABELS unit)
 endif()
 
 add_test(NAME python COMMAND ${PYTEST} ${CMAKE_SOURCE_DIR}/python/tests)

@@ -47,10 +47,12 @@ template <class BODY> SPHGRID_INLINE inline void PairSPHGrid::for_neighbors(int 
   const int e1 = w.start[ii + 1];
   for (int e = w.start[ii]; e < e1; e++) {
     const int j0 = first[e];
-    const int b = bits[e];
+    // (the lane test in 64 bits: a 32-bit value in the loop makes GCC pick
+    // vectors of 4 ints, i.e. 16 bytes, and run the doubles in pairs)
+    const long long b = bits[e];
 #pragma omp simd simdlen(SPHGRID_LANES)
     for (int k = 0; k < LANES; k++) {    // SPHGRID_VECTOR_LOOP: unittest/check_vectorised.py
-      body(k, j0 + k, (b & LANE_BIT[k]) != 0);
+      body(k, j0 + k, (b & LANE_BIT64[k]) != 0);
     }
   }
   // a short rest costs less pair by pair than as a gathered block
@@ -59,9 +61,11 @@ template <class BODY> SPHGRID_INLINE inline void PairSPHGrid::for_neighbors(int 
     for (int q = r0; q < r1; q++) body(0, rest[q], true);
     return;
   }
+  // (its j-sums are scatter stores: without AVX-512, which has them, GCC
+  // leaves this loop scalar)
   for (int q0 = r0; q0 < r1; q0 += LANES) {
 #pragma omp simd simdlen(SPHGRID_LANES)
-    for (int k = 0; k < LANES; k++) {    // SPHGRID_VECTOR_LOOP: unittest/check_vectorised.py
+    for (int k = 0; k < LANES; k++) {    // SPHGRID_VECTOR_LOOP(scatter): unittest/check_vectorised.py
       const bool valid = q0 + k < r1;
       body(k, valid ? rest[q0 + k] : i, valid);
     }
