@@ -23,7 +23,6 @@ only AVX-512 has: for a target without AVX-512 it is not checked.
 """
 
 import argparse
-
 import json
 import os
 import re

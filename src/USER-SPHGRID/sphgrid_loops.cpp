@@ -61,7 +61,7 @@ template <class BODY> SPHGRID_INLINE inline void PairSPHGrid::for_neighbors(int 
     for (int q = r0; q < r1; q++) body(0, rest[q], true);
     return;
   }
-  // (its j-sums are scatter stores: without AVX-512, which has them, GCC
+  // (its j-sums are scatter stores, which only AVX-512 has: for AVX2 GCC
   // leaves this loop scalar)
   for (int q0 = r0; q0 < r1; q0 += LANES) {
 #pragma omp simd simdlen(SPHGRID_LANES)
