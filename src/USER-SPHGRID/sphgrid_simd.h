@@ -38,8 +38,19 @@ static_assert(LANES <= 8, "a window's lanes are the 8 bits of an unsigned char")
 #endif
 
 // Tuning knobs (doc/src/Howto_sphgrid_performance.rst)
-// a window of the list holds at least this many pairs; the j of sparser ones are gathered
-static constexpr int WINDOW_MIN = 3;
+// a window of the list holds at least this many pairs; the j of sparser ones are gathered.
+// Only AVX-512 has the scatter stores of a gathered block's j-sums: without it GCC leaves
+// the blocks scalar, and every window with a pair is cheaper kept (x86-64-v3 on Zen 4, loop
+// time: 1.39x faster on the 3D speed deck, 1.26x in 2D, 1.02x in the channel, against 3)
+#ifndef SPHGRID_WINDOW_MIN    // -DSPHGRID_WINDOW_MIN=N overrides
+#if defined(__AVX512F__)
+#define SPHGRID_WINDOW_MIN 3
+#else
+#define SPHGRID_WINDOW_MIN 1
+#endif
+#endif
+static constexpr int WINDOW_MIN = SPHGRID_WINDOW_MIN;
+static_assert(WINDOW_MIN >= 1 && WINDOW_MIN <= LANES, "a window holds 1 to LANES pairs");
 // a rest of at most this many j is run pair by pair, not gathered
 static constexpr int SCALAR_REST_MAX = 2;
 // a pruned window keeps its place with at least this many pairs; the pairs
