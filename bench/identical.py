@@ -21,7 +21,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from common import provenance, run_lmp, save
+from common import build_record, provenance, run_lmp, save
 
 TOP = Path(__file__).resolve().parent.parent
 EX = TOP / "examples"
@@ -67,6 +67,8 @@ def main(argv=None):
     ap.add_argument("--plugin", default=str(TOP / "build/sphgridplugin.so"))
     ap.add_argument("--label", default="restructure", help="what is compared, for the report")
     args = ap.parse_args(argv)
+    # (the decks run in folders of their own: a relative path would not be found there)
+    args.plugin, args.other = (str(Path(p).resolve()) for p in (args.plugin, args.other))
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for name, deck, variables, ranks in CASES:
@@ -79,11 +81,19 @@ def main(argv=None):
                              "ranks": np_, "frames": frames, "identical": same})
                 print(f"{'identical' if same else 'DIFFERENT'}: {name}, {np_} rank(s), {frames} frames",
                       flush=True)
-    result = {"label": args.label, "plugin": args.plugin, "other": args.other, "cases": rows}
+    # the two plugins compared (their files, sha256 and, where their folder has its
+    # compile_commands.json, ISA and flags), not build/'s, which may be neither
+    builds = {"plugin": build_record(args.plugin), "other": build_record(args.other)}
+    result = {"label": args.label, "plugin": args.plugin, "other": args.other, "builds": builds, "cases": rows}
     where = provenance()
+
+    def named(b):
+        how = f"built for {b['isa']} ({b['compiler_flags']})" if b["isa"] else "its build flags not recorded"
+        return f"`{b['plugin']}` (sha256 {b['sha256'][:12]}, {how})"
+
     lines = [f"# Bit-for-bit comparison: {args.label}", "",
-             f"Machine: {where['cpu_model']}, plugin built for {where['isa']} ({where['compiler_flags']}); "
-             f"commit {where['commit']}.",
+             f"Machine: {where['cpu_model']}; the tree at commit {where['commit']}.",
+             f"Plugins: {named(builds['plugin'])} against {named(builds['other'])}.",
              f"Dumps of id, x, v, f, rho and p with %.17g every {EVERY} steps, compared byte for byte.", "",
              "| case | ranks | frames | identical |", "|---|---|---|---|"]
     lines += [f"| {r['case']} | {r['ranks']} | {r['frames']} | {'yes' if r['identical'] else 'NO'} |" for r in rows]
