@@ -32,7 +32,6 @@ front.png; the runs in --work (default examples/dambreak/output/CODE-N).
 import argparse
 import json
 import math
-import re
 import sys
 import time
 from pathlib import Path
@@ -59,15 +58,14 @@ def experiments(path=None, tankL=4.0):
     """Martin & Moyce's n^2 = 2 record (a = 2.25 in) while its front is at least a column width
     short of a far wall at tankL a, and Koshizuka & Oka's, as (T, Z) arrays with their sources."""
     d = json.loads(Path(path or reference_dir() / "martin_moyce1952.json").read_text())
-    mm = d["figure3_n2_2_a_2p25in"]
-    T, Z = np.array(mm["T"], float), np.array(mm["Z"], float)
-    keep = Z <= tankL - 1.0
-    ko = d["koshizuka_oka_1996_experiment"]
-    Tk, Zk = np.array(ko["T"], float), np.array(ko["Z"], float)
-    keepk = (Zk <= tankL - 1.0) & (Tk > 0.0)    # (their T = 0 point is the start, Z = 1)
-    return {"martin_moyce": {"T": T[keep], "Z": Z[keep], "source": mm["read_from"]},
-            "koshizuka_oka": {"T": Tk[keepk], "Z": Zk[keepk], "source": ko.get("read_from", "")},
-            "citation": d["citation"]}
+
+    def points(record):
+        T, Z = np.array(record["T"], float), np.array(record["Z"], float)
+        keep = (Z <= tankL - 1.0) & (T > 0.0)    # (a T = 0 point is the start, Z = 1)
+        return {"T": T[keep], "Z": Z[keep], "source": record.get("read_from", "")}
+
+    return {"martin_moyce": points(d["figure3_n2_2_a_2p25in"]),
+            "koshizuka_oka": points(d["koshizuka_oka_1996_experiment"]), "citation": d["citation"]}
 
 
 def read_front(path):
@@ -92,11 +90,6 @@ def front_errors(front, ref):
     return {"Z": z.tolist(), "diff": d.tolist(), "rms": rms, "max": big, "points": int(ok.sum())}
 
 
-def _cpu_use(text):
-    m = re.findall(r"([0-9.]+)% CPU use", text)
-    return float(m[-1]) if m else float("nan")
-
-
 def analyse_run(folder, code, exp):
     """What one finished run gives: its front, the errors against both experiments, the
     energy and the run time."""
@@ -112,7 +105,7 @@ def analyse_run(folder, code, exp):
         "ytop_max": float(np.max(fr["ytop"])),
         "loop_time": loops[-1]["loop_time"] if loops else float("nan"),
         "steps": loops[-1]["steps"] if loops else 0, "atoms": loops[-1]["atoms"] if loops else 0,
-        "cpu_use": _cpu_use(text),
+        "cpu_use": logs.cpu_use(text),
     }
 
 

@@ -48,7 +48,6 @@ themselves in --work (default examples/dambreak-pressure/output/).
 import argparse
 import json
 import math
-import re
 import sys
 import time
 from pathlib import Path
@@ -376,11 +375,6 @@ def run_dir(work, series, N):
     return Path(work) / f"{series}-N{N}"
 
 
-def _cpu_use(text):
-    m = re.findall(r"([0-9.]+)% CPU use", text)
-    return float(m[-1]) if m else float("nan")
-
-
 def analyse_run(folder, prefix="lobovsky", D=SENSOR_D, wmin=WMIN):
     """Everything measured from a finished run in folder (log.lammps, the probe dump and the
     front file): parameters, probe record, peak, plateau, front, run time."""
@@ -417,7 +411,7 @@ def analyse_run(folder, prefix="lobovsky", D=SENSOR_D, wmin=WMIN):
         "samples": len(snaps), "sample_dt_max": float(dt_samples.max()) if len(dt_samples) else float("nan"),
         "loop_time": loops[-1]["loop_time"] if loops else float("nan"),
         "steps": loops[-1]["steps"] if loops else 0, "atoms": loops[-1]["atoms"] if loops else 0,
-        "cpu_use": _cpu_use(text), "tend_reached": float(tstar[-1]),
+        "cpu_use": logs.cpu_use(text), "tend_reached": float(tstar[-1]),
     }
 
 

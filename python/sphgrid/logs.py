@@ -94,6 +94,13 @@ def loop_times(text):
             for t, p, s, n in LOOP_TIME.findall(text)]
 
 
+def cpu_use(text):
+    """LAMMPS's "% CPU use" of the last run in text (CPU time over wall time of its loop), in
+    per cent; nan when no run finished."""
+    m = re.findall(r"([0-9.]+)% CPU use", text)
+    return float(m[-1]) if m else float("nan")
+
+
 def last_summary(text):
     """The text from the last "Loop time" line on (the last run's timings and statistics),
     '' when no run finished."""
