@@ -602,17 +602,18 @@ void PairSPHGrid::transport_velocity()
 void PairSPHGrid::prepare_particles(int n, bool track, bool fresh)
 {
   const double *h = fix->h();
+  // (with walls also the viscous velocity: v, until wall_state() sets the
+  // no-slip wall particles')
   const double drift = columns.fill_motion(n, h, track ? windows.reference() : nullptr,
                                            windows.reference_len(), !model.uniform_h(),
-                                           model.kernel.support());
+                                           model.kernel.support(), walls.on());
   if (track) windows.set_drift(drift);
   // the mass, viscosity and h of an atom index change only where the atoms
   // were exchanged or sorted, i.e. at a list build, unless masses are per
   // atom or h varies
   if (fresh || atom->rmass || !model.uniform_h()) columns.fill_constants(n, h, model);
-  // with walls the viscous term reads the viscous velocity, v but for the
-  // wall particles of no-slip walls (wall_state())
-  if (walls.on()) columns.fill_walls(n, walls.groupbit());
+  // the wall flags change where the masks do: at a list build
+  if (walls.on() && fresh) columns.fill_wall_flags(n, walls.groupbit());
   // a window's lanes past the last particle read zeros
   columns.pad(n);
 }
@@ -629,13 +630,13 @@ void PairSPHGrid::wall_state()
   double *rho = fix->rho(), *p = fix->pressure();
   walls.sums(model, rho, p, fix->h());
   if (force->newton_pair) {
-    stage = COMM_WALLSUM;
+    stage = COMM_WALLSTEPSUM;
     comm->reverse_comm(this, Walls::NSUM);
   }
   walls.state(model, rho, p);
   stage = COMM_WALLSTATE;
   comm->forward_comm(this, Walls::NSTATE);
-  walls.columns(columns, model, rho, p, set.artificial(), terms & ONE_MASS);
+  walls.columns(columns, model, rho, p, set.artificial());
 }
 
 /* ----------------------------------------------------------------------
@@ -729,8 +730,8 @@ int PairSPHGrid::pack_reverse_comm(int n, int first, double *buf)
   } else if (stage == COMM_DRHO) {
     const double *drho = fix->drho();
     for (int i = first; i < last; i++) buf[m++] = drho[i];
-  } else if (stage == COMM_WALLSUM) {
-    m = walls.pack_sums(first, n, buf);
+  } else if (stage == COMM_WALLSUM || stage == COMM_WALLSTEPSUM) {
+    m = walls.pack_sums(first, n, buf, stage == COMM_WALLSTEPSUM);
   } else if (stage == COMM_WALLDEPTH) {
     m = walls.pack_depth(first, n, buf);
   } else if (stage == COMM_GRADSUM) {
@@ -755,8 +756,8 @@ void PairSPHGrid::unpack_reverse_comm(int n, int *list, double *buf)
   } else if (stage == COMM_DRHO) {
     double *drho = fix->drho();
     for (int k = 0; k < n; k++) drho[list[k]] += buf[m++];
-  } else if (stage == COMM_WALLSUM) {
-    walls.unpack_sums(n, list, buf);
+  } else if (stage == COMM_WALLSUM || stage == COMM_WALLSTEPSUM) {
+    walls.unpack_sums(n, list, buf, stage == COMM_WALLSTEPSUM);
   } else if (stage == COMM_WALLDEPTH) {
     walls.unpack_depth(n, list, buf);
   } else if (stage == COMM_GRADSUM) {

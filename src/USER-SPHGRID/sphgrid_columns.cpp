@@ -95,23 +95,24 @@ bool Columns::grow(int n, int set)
 }
 
 double Columns::fill_motion(int n, const double *h, const double *x0, bigint x0_len, bool variable_h,
-                            double kappa)
+                            double kappa, bool viscous)
 {
   const int dim = domain->dimension;
   // (with one h for all, the loops use h_max, not a particle's h: its
   // change is h - h, 0)
   const double *const h0 = x0 && variable_h ? x0 + dim * x0_len : h;
   double drift = 0.0;
-  dispatch_bits<4>((dim == 3) | (x0 ? 2 : 0), [&](auto bits) {
+  dispatch_bits<8>((dim == 3) | (x0 ? 2 : 0) | (viscous ? 4 : 0), [&](auto bits) {
     constexpr int B = decltype(bits)::value;
-    drift = motion<(B & 1) ? 3 : 2, (B & 2) != 0>(n, h, x0, x0_len, h0, kappa);
+    drift = motion<(B & 1) ? 3 : 2, (B & 2) != 0, (B & 4) != 0>(n, h, x0, x0_len, h0, kappa);
   });
   return drift;
 }
 
-// position, velocity and midpoint columns; with DRIFT,
-// the drift since the last prune (sphgrid_windows.cpp) as they are written
-template <int DIM, bool DRIFT>
+// position, velocity and midpoint columns (with VISCOUS the viscous
+// velocity's too); with DRIFT, the drift since the last prune
+// (sphgrid_windows.cpp) as they are written
+template <int DIM, bool DRIFT, bool VISCOUS>
 double Columns::motion(int n, const double *h, const double *xprune, bigint xprune_len,
                             const double *const H0, double kappa)
 {
@@ -121,12 +122,13 @@ double Columns::motion(int n, const double *h, const double *xprune, bigint xpru
   // (at set-up no step is taken: the current positions)
   const double half_dt = update->setupflag ? 0.0 : 0.5 * update->dt;
   // (local pointers: a member read in the loop keeps it scalar)
-  double *cx[3], *cv[3], *cxm[3];
+  double *cx[3], *cv[3], *cxm[3], *cvv[3];
   const double *x0[3];
   for (int k = 0; k < 3; k++) {
     cx[k] = col[CX + k];
     cv[k] = col[CVX + k];
     cxm[k] = col[CXM + k];
+    cvv[k] = col[CVVX + k];
     x0[k] = xprune + k * xprune_len;
   }
   double d2 = 0.0, dh = 0.0;
@@ -138,6 +140,7 @@ double Columns::motion(int n, const double *h, const double *xprune, bigint xpru
       cx[k][i] = xk;
       cv[k][i] = vk;
       cxm[k][i] = xm;
+      if (VISCOUS) cvv[k][i] = vk;
       if (DRIFT) {
         const double d = xk - x0[k][i], m = xm - x0[k][i];
         a += d * d;
@@ -166,15 +169,11 @@ void Columns::fill_constants(int n, const double *h, const Model &model)
   }
 }
 
-void Columns::fill_walls(int n, int wallbit)
+void Columns::fill_wall_flags(int n, int wallbit)
 {
-  double **v = atom->v;
   const int *mask = atom->mask;
-  double *const *c = col;
-  for (int i = 0; i < n; i++) {
-    for (int k = 0; k < 3; k++) c[CVVX + k][i] = v[i][k];
-    c[CWALL][i] = (mask[i] & wallbit) ? 1.0 : 0.0;
-  }
+  double *const flag = col[CWALL];
+  for (int i = 0; i < n; i++) flag[i] = (mask[i] & wallbit) ? 1.0 : 0.0;
 }
 
 void Columns::pad(int n)
@@ -195,6 +194,20 @@ void Columns::volume_columns(int n, const double *rho, bool density, bool one_ma
     const double r = (wallbit && (mask[i] & wallbit)) ? model.material[type[i]].rho0 : rho[i];
     V[i] = (one_mass ? 1.0 : M[i]) / r;
   }
+}
+
+// one particle's columns from its density r and pressure p (the arithmetic
+// of the vector loop tait_columns())
+SPHGRID_INLINE inline void Columns::density_row(int i, double r, double p, const Model &model, bool artificial)
+{
+  const double ri = 1.0 / r, pr2 = p * ri * ri;
+  const double m = col[CM][i];
+  col[CRHOINV][i] = ri;
+  col[CPRHO2][i] = pr2;
+  col[CMPRHO2][i] = m * pr2;
+  col[CMRHOINV][i] = m * ri;
+  col[CMMURHO][i] = m * ri * col[CMU][i];
+  if (artificial) col[CC][i] = model.material[atom->type[i]].sound_speed(r);
 }
 
 void Columns::density_columns(int from, int to, bool eos, const Model &model, const double *rho,
@@ -218,22 +231,21 @@ void Columns::density_columns(int from, int to, bool eos, const Model &model, co
     }
   }
   const int *type = atom->type;
-  double *const prho2 = col[CPRHO2], *const rhoinv = col[CRHOINV];
-  const double *const m = col[CM], *const mu = col[CMU];
-  double *const mprho2 = col[CMPRHO2], *const mrhoinv = col[CMRHOINV], *const mmurho = col[CMMURHO];
   for (int i = from; i < to; i++) {
-    const double r = rho[i];
-    if (eos) p[i] = mat[type[i]].pressure(r);
-    const double ri = 1.0 / r, pr2 = p[i] * ri * ri;
-    rhoinv[i] = ri;
-    prho2[i] = pr2;
-    mprho2[i] = m[i] * pr2;
-    mrhoinv[i] = m[i] * ri;
-    mmurho[i] = m[i] * ri * mu[i];
+    if (eos) p[i] = mat[type[i]].pressure(rho[i]);
+    density_row(i, rho[i], p[i], model, artificial);
   }
-  if (artificial)
-    for (int i = from; i < to; i++) col[CC][i] = mat[type[i]].sound_speed(rho[i]);
 }
+
+void Columns::density_columns_of(const int *index, int n, const Model &model, const double *rho,
+                                 const double *p, bool artificial)
+{
+  for (int q = 0; q < n; q++) {
+    const int i = index[q];
+    density_row(i, rho[i], p[i], model, artificial);
+  }
+}
+
 
 // density_columns() for one Tait material of exponent G: the same
 // arithmetic (Material::pressure()) without a call per particle; the

@@ -75,14 +75,14 @@ namespace SPHGrid {
     // the positions, velocities and midpoints x - dt/2 v of n particles; with
     // x0 (the positions at the last prune: x0[k * x0_len + i], and h there
     // after the dim position columns when h varies), the drift since then
-    // (sphgrid_windows.cpp), else 0
+    // (sphgrid_windows.cpp), else 0; with viscous, the viscous velocity
+    // columns too (v, until Walls sets the no-slip wall particles')
     double fill_motion(int n, const double *h, const double *x0, bigint x0_len, bool variable_h,
-                       double kappa);
+                       double kappa, bool viscous = false);
     // mass, viscosity and h
     void fill_constants(int n, const double *h, const Model &);
-    // with walls: the viscous velocity (v, until Walls sets the no-slip wall
-    // particles') and the wall flag
-    void fill_walls(int n, int wallbit);
+    // with walls: the wall flag
+    void fill_wall_flags(int n, int wallbit);
     // zeros in the LANES past the last particle
     void pad(int n);
     // the density and volume columns of n particles from rho (density
@@ -101,6 +101,10 @@ namespace SPHGrid {
     // reads no mass-weighted columns.
     void density_columns(int from, int to, bool eos, const Model &, const double *rho, double *p,
                          bool artificial, bool one_mass);
+    // the same from the pressures given, of the n particles index[0 .. n - 1]
+    // (the wall particles)
+    void density_columns_of(const int *index, int n, const Model &, const double *rho, const double *p,
+                            bool artificial);
 
     SPHGRID_INLINE Particle particle(int i) const
     {
@@ -139,9 +143,11 @@ namespace SPHGrid {
     double *colstore;    // the storage of the used columns, then the zero column
     int columns_set;     // bit c: column c has storage
     int nmax;
-    template <int DIM, bool DRIFT>
+    template <int DIM, bool DRIFT, bool VISCOUS>
     double motion(int n, const double *h, const double *x0, bigint x0_len, const double *h0,
                        double kappa);
+    // density_columns() of particle i from its pressure p
+    SPHGRID_INLINE void density_row(int i, double r, double p, const Model &, bool artificial);
     template <int G, bool MASS>
     void tait_columns(int from, int to, const Material &, const double *rho, double *p);
   };

@@ -14,18 +14,23 @@
 #include "neigh_list.h"
 
 #include <cmath>
+#include <cstring>
 
 using namespace LAMMPS_NS;
 using namespace SPHGrid;
 
 static constexpr double BIG = 1.0e300;
 
-Walls::Walls(LAMMPS *lmp) : Pointers(lmp), group(-1), bit(0), sum(nullptr), vwall(nullptr), nmax(0) {}
+Walls::Walls(LAMMPS *lmp) :
+    Pointers(lmp), group(-1), bit(0), sum(nullptr), vwall(nullptr), colour(nullptr), nmax(0)
+{
+}
 
 Walls::~Walls()
 {
   memory->destroy(sum);
   memory->destroy(vwall);
+  memory->destroy(colour);
 }
 
 void Walls::init(int fluid_groupbit)
@@ -56,12 +61,15 @@ void Walls::grow(int n)
   memory->destroy(vwall);
   memory->create(sum, nmax, NSUM, "pair:wallsum");
   memory->create(vwall, nmax, 3, "pair:vwall");
+  memory->destroy(colour);
+  memory->create(colour, nmax, "pair:wallcolour");
+  for (int i = 0; i < nmax; i++) colour[i] = 0.0;
 }
 
 const double *Walls::colours(int &stride) const
 {
-  stride = NSUM;
-  return sum ? &sum[0][0] : nullptr;
+  stride = 1;
+  return colour;
 }
 
 /* ----------------------------------------------------------------------
@@ -90,20 +98,27 @@ void Walls::find_pairs(NeighList *list)
       pair_fluid.push_back(wi ? j : i);
     }
   }
+  wall_index.clear();
+  const int nall = atom->nlocal + atom->nghost;
+  for (int i = 0; i < nall; i++)
+    if (mask[i] & bit) wall_index.push_back(i);
 }
 
 void Walls::sums(const Model &model, const double *rho, const double *p, const double *h)
 {
   const int nall = atom->nlocal + atom->nghost;
-  for (int i = 0; i < nall; i++)
+  if (nall > 0) memset(colour, 0, sizeof(double) * nall);
+  for (const int i : wall_index)
     for (int k = 0; k < NSUM; k++) sum[i][k] = 0.0;
   model.kernel.dispatch([&](auto dim, auto shape) {
-    sum_pairs<decltype(dim)::value, decltype(shape)>(model, rho, p, h);
+    if (model.uniform_h()) sum_pairs<decltype(dim)::value, decltype(shape), true>(model, rho, p, h);
+    else sum_pairs<decltype(dim)::value, decltype(shape), false>(model, rho, p, h);
   });
 }
 
-// the wall-fluid pairs (scalar: few of the pairs are wall-fluid ones)
-template <int DIM, class SHAPE>
+// the wall-fluid pairs (scalar: few of the pairs are wall-fluid ones); with
+// UNIFORM every h is h_max, and hbar = (h_w + h_f)/2 = h_max exactly
+template <int DIM, class SHAPE, bool UNIFORM>
 void Walls::sum_pairs(const Model &model, const double *rho, const double *p, const double *h)
 {
   using KE = KernelEval<DIM, SHAPE>;
@@ -114,18 +129,24 @@ void Walls::sum_pairs(const Model &model, const double *rho, const double *p, co
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const std::vector<Material> &mat = model.material;
+  // a wall particle's volume m / rho0, per type unless masses are per atom
+  std::vector<double> volume_type(atom->ntypes + 1, 0.0);
+  if (!rmass)
+    for (int t = 1; t <= atom->ntypes; t++) volume_type[t] = mass[t] / mat[t].rho0;
+  const double hbar_u = model.h_max, hinv_u = 1.0 / hbar_u, supp_u = kappa * hbar_u;
 
   const int npairs = (int) pair_wall.size();
   for (int q = 0; q < npairs; q++) {
     const int w = pair_wall[q], fl = pair_fluid[q];
     const double dx = x[w][0] - x[fl][0], dy = x[w][1] - x[fl][1], dz = x[w][2] - x[fl][2];
     const double rsq = dx * dx + dy * dy + dz * dz;
-    const double hbar = 0.5 * (h[w] + h[fl]);
-    const double supp = kappa * hbar;
+    const double hbar = UNIFORM ? hbar_u : 0.5 * (h[w] + h[fl]);
+    const double supp = UNIFORM ? supp_u : kappa * hbar;
     if (rsq >= supp * supp) continue;
-    const double W = KE::w(sqrt(rsq), 1.0 / hbar);
-    // the fluid particle's wall colour, sum_w V_w W_fw (column 0 of a fluid particle)
-    if (newton_pair || fl < nlocal) sum[fl][0] += (rmass ? rmass[w] : mass[type[w]]) / mat[type[w]].rho0 * W;
+    const double W = KE::w(sqrt(rsq), UNIFORM ? hinv_u : 1.0 / hbar);
+    // the fluid particle's wall colour, sum_w V_w W_fw
+    if (newton_pair || fl < nlocal)
+      colour[fl] += (rmass ? rmass[w] / mat[type[w]].rho0 : volume_type[type[w]]) * W;
     if (!(newton_pair || w < nlocal)) continue;
     double *s = sum[w];
     s[0] += W;
@@ -352,11 +373,12 @@ void Walls::unpack_depth(int n, const int *list, const double *buf)
 void Walls::state(const Model &model, double *rho, double *p)
 {
   const int nlocal = atom->nlocal;
-  const int *mask = atom->mask, *type = atom->type;
+  const int *type = atom->type;
   double **v = atom->v;
   const double *const accel = settings.accel;
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & bit)) continue;
+  // (wall_index holds the owned wall particles first, in index order)
+  for (const int i : wall_index) {
+    if (i >= nlocal) break;
     const double *s = sum[i];
     const Material &m = model.material[type[i]];
     if (s[0] > 0.0) {
@@ -377,39 +399,48 @@ void Walls::state(const Model &model, double *rho, double *p)
   }
 }
 
-void Walls::columns(Columns &columns, const Model &model, const double *rho, double *p, bool artificial,
-                    bool one_mass)
+void Walls::columns(Columns &columns, const Model &model, const double *rho, const double *p, bool artificial)
 {
-  const int nall = atom->nlocal + atom->nghost;
-  const int *mask = atom->mask;
-  for (int i = 0; i < nall; i++) {
-    if (!(mask[i] & bit)) continue;
-    columns.density_columns(i, i + 1, false, model, rho, p, artificial, one_mass);
-    if (settings.mode == NOSLIP)
+  const int n = (int) wall_index.size();
+  columns.density_columns_of(wall_index.data(), n, model, rho, p, artificial);
+  if (settings.mode == NOSLIP)
+    for (int q = 0; q < n; q++) {
+      const int i = wall_index[q];
       for (int k = 0; k < 3; k++) columns.col[Columns::CVVX + k][i] = vwall[i][k];
-  }
+    }
 }
 
-int Walls::pack_sums(int first, int n, double *buf) const
+int Walls::pack_sums(int first, int n, double *buf, bool step) const
 {
+  const int *mask = atom->mask;
   int m = 0;
-  for (int i = first; i < first + n; i++)
-    for (int k = 0; k < NSUM; k++) buf[m++] = sum[i][k];
+  for (int i = first; i < first + n; i++) {
+    if (step && !(mask[i] & bit)) buf[m++] = colour[i];
+    else
+      for (int k = 0; k < NSUM; k++) buf[m++] = sum[i][k];
+  }
   return m;
 }
 
-void Walls::unpack_sums(int n, const int *list, const double *buf)
+void Walls::unpack_sums(int n, const int *list, const double *buf, bool step)
 {
+  const int *mask = atom->mask;
   int m = 0;
-  for (int k = 0; k < n; k++)
-    for (int c = 0; c < NSUM; c++) sum[list[k]][c] += buf[m++];
+  for (int k = 0; k < n; k++) {
+    const int i = list[k];
+    if (step && !(mask[i] & bit)) colour[i] += buf[m++];
+    else
+      for (int c = 0; c < NSUM; c++) sum[i][c] += buf[m++];
+  }
 }
 
 int Walls::pack_state(int n, const int *list, const double *rho, const double *p, double *buf) const
 {
+  const int *mask = atom->mask;
   int m = 0;
   for (int k = 0; k < n; k++) {
     const int j = list[k];
+    if (!(mask[j] & bit)) continue;
     buf[m++] = rho[j];
     buf[m++] = p[j];
     buf[m++] = vwall[j][0];
@@ -421,8 +452,10 @@ int Walls::pack_state(int n, const int *list, const double *rho, const double *p
 
 void Walls::unpack_state(int first, int n, double *rho, double *p, const double *buf)
 {
+  const int *mask = atom->mask;
   int m = 0;
   for (int i = first; i < first + n; i++) {
+    if (!(mask[i] & bit)) continue;
     rho[i] = buf[m++];
     p[i] = buf[m++];
     vwall[i][0] = buf[m++];
@@ -433,6 +466,6 @@ void Walls::unpack_state(int first, int n, double *rho, double *p, const double 
 
 double Walls::memory_usage() const
 {
-  return (sum ? (double) (NSUM + 3) * nmax * sizeof(double) : 0.0) +
-      (double) (pair_wall.capacity() + pair_fluid.capacity()) * sizeof(int);
+  return (sum ? (double) (NSUM + 4) * nmax * sizeof(double) : 0.0) +
+      (double) (pair_wall.capacity() + pair_fluid.capacity() + wall_index.capacity()) * sizeof(int);
 }

@@ -17,7 +17,10 @@
 
    pair sphgrid owns the communication: sums() is followed by a reverse
    communication of NSUM values (with newton on), state() by a forward one
-   of NSTATE values (pack_sums() ... unpack_state()).
+   of NSTATE values (pack_sums() ... unpack_state()). Those of every step
+   carry only what a particle has: a fluid particle's colour, a wall
+   particle's NSUM sums and its state (LAMMPS's Comm sends the count a pack
+   returns; a ghost has its owner's mask, so both sides agree on it).
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_SPHGRID_WALLS_H
@@ -38,7 +41,8 @@ namespace SPHGrid {
   class Walls : protected Pointers {
    public:
     enum Mode { NONE, NOSLIP, FREESLIP };
-    // per wall particle: W, p W, rho r W (3), v W (3); per fluid particle [0]: its colour
+    // per wall particle: W, p W, rho r W (3), v W (3) (the thickness check
+    // uses them for the fluid particles' moments too)
     static constexpr int NSUM = 8;
     // what a ghost wall particle needs: rho, p, the viscous velocity (3)
     static constexpr int NSTATE = 5;
@@ -59,11 +63,12 @@ namespace SPHGrid {
     void init(int fluid_groupbit);
     bool allocated() const { return sum != nullptr; }
     void grow(int nmax);
-    // the colours of the fluid particles, colour[stride * i]
+    // the colours of the fluid particles, colour[stride * i]  (stride 1)
     const double *colours(int &stride) const;
 
     // the wall-fluid pairs of the list, in its order (after each build of
     // the list and at the set-up of a run; the passes below walk them)
+    // and the wall particles among the owned and ghost particles
     void find_pairs(NeighList *);
     // the sums of the wall-fluid pairs (before the reverse communication)
     void sums(const Model &, const double *rho, const double *p, const double *h);
@@ -87,10 +92,14 @@ namespace SPHGrid {
     // the wall particles' pressure, density and viscous velocity (before the forward communication)
     void state(const Model &, double *rho, double *p);
     // the wall particles' columns from that state
-    void columns(Columns &, const Model &, const double *rho, double *p, bool artificial, bool one_mass);
+    void columns(Columns &, const Model &, const double *rho, const double *p, bool artificial);
 
-    int pack_sums(int first, int n, double *buf) const;
-    void unpack_sums(int n, const int *list, const double *buf);
+    // every column of every particle (the thickness check's moments), or
+    // with step only what sums() gave a particle: the colour of a fluid
+    // particle, the NSUM sums of a wall particle
+    int pack_sums(int first, int n, double *buf, bool step) const;
+    void unpack_sums(int n, const int *list, const double *buf, bool step);
+    // the state of the wall particles only (NSTATE values each)
     int pack_state(int n, const int *list, const double *rho, const double *p, double *buf) const;
     void unpack_state(int first, int n, double *rho, double *p, const double *buf);
     double memory_usage() const;
@@ -100,13 +109,17 @@ namespace SPHGrid {
     int group, bit;
     double **sum;      // NSUM per particle
     double **vwall;    // wall velocity seen by the viscous term
+    double *colour;    // per fluid particle: its wall colour c_w
     int nmax;
     // the list's wall-fluid pairs: wall particle pair_wall[q], fluid particle pair_fluid[q]
     std::vector<int> pair_wall, pair_fluid;
+    // the wall particles among the owned and ghost ones (find_pairs())
+    std::vector<int> wall_index;
     template <class BODY> void wall_fluid_pairs(const double *h, double kappa, BODY &&);
     template <int DIM, class SHAPE> void moment_pairs(const Model &, const double *h);
     template <int DIM, class SHAPE> void depth_pairs(const Model &, const double *h);
-    template <int DIM, class SHAPE> void sum_pairs(const Model &, const double *rho, const double *p, const double *h);
+    template <int DIM, class SHAPE, bool UNIFORM>
+    void sum_pairs(const Model &, const double *rho, const double *p, const double *h);
   };
 
 }    // namespace SPHGrid
