@@ -11,6 +11,10 @@ every round; medians and their ratios reported.
 
     .venv/bin/python bench/channel.py [--N 40 80] [--steps 4000] [--rounds 5]
                                       [--march x86-64-v3 x86-64-v4]
+                                      [--baseline LABEL=PATH ...]
+
+--baseline adds a build of another commit (before a change) as a column of
+its own, so that the change is a ratio measured in the same run.
 
 Writes bench/results/channel_vs_sph.json and .md.
 """
@@ -46,9 +50,11 @@ def main():
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--march", nargs="*", default=list(common.PORTABLE),
                     help="portable builds besides the native one (default: %(default)s)")
+    ap.add_argument("--baseline", action="append", metavar="LABEL=PATH",
+                    help="also a build of another commit (e.g. before a change), as a column of its own")
     a = ap.parse_args()
     load = os.getloadavg()
-    builds = common.plugin_builds(a.march)
+    builds = common.add_baselines(common.plugin_builds(a.march), a.baseline)
     cases = [(N, {"N": N, "steps": a.steps}) for N in a.N]
     rows = common.against_sph(cases, common.HERE / "in.channel.sphgrid", common.HERE / "in.channel.sph", builds,
                               a.rounds, log=lambda s: print(f"N={s}", flush=True))

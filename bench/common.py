@@ -288,6 +288,18 @@ def plugin_builds(marches=tuple(PORTABLE)):
     return builds
 
 
+def add_baselines(builds, specs):
+    """Builds of another commit beside this tree's (--baseline LABEL=PATH, repeated), so that a
+    change is measured as a ratio in one run: label -> build_record(PATH) marked "baseline" (which
+    bench/summary.py leaves out of the targets), after the others."""
+    for spec in specs or []:
+        label, sep, path = spec.partition("=")
+        if not sep or not label or not Path(path).is_file():
+            raise SystemExit(f"--baseline {spec}: give LABEL=PATH of a plugin file")
+        builds[label] = dict(build_record(Path(path).resolve()), baseline=True)
+    return builds
+
+
 def builds_changed(builds):
     """The labels of the builds whose plugin file changed since plugin_builds() (rebuilt during the run)."""
     return [k for k, b in builds.items() if b != NOT_AVAILABLE and _sha256(b["plugin"]) != b["sha256"]]
@@ -354,6 +366,8 @@ def build_name(label, b):
     """A column's name for a build: "ours, AVX2 (x86-64-v3)", "ours, native (avx2)"."""
     if b == NOT_AVAILABLE:
         return f"ours, {label}"
+    if not b.get("march") and not b.get("isa"):    # (a baseline from a folder without a build record)
+        return f"ours, {label}"
     return f"ours, {label} ({b['march'] or b['isa']})" if b.get("march") else f"ours, {label} ({b['isa']})"
 
 
@@ -405,7 +419,10 @@ def machine_lines(builds, load_start=None, where=None):
         if b == NOT_AVAILABLE:
             md.append(f"- {lb}: {NOT_AVAILABLE} (this CPU has no {lb})")
         else:
-            md.append(f"- {lb}: `{b['plugin']}`, built for {b['isa']}: `{b['compiler_flags']}`")
+            if b.get("isa") or b.get("compiler_flags"):
+                md.append(f"- {lb}: `{b['plugin']}`, built for {b['isa']}: `{b['compiler_flags']}`")
+            else:    # (a baseline whose folder has no build record)
+                md.append(f"- {lb}: `{b['plugin']}` (sha256 {b['sha256'][:12]}), its ISA and flags not recorded")
     return md + [""]
 
 

@@ -43,9 +43,11 @@ def main():
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--march", nargs="*", default=list(common.PORTABLE),
                     help="portable builds besides the native one (default: %(default)s)")
+    ap.add_argument("--baseline", action="append", metavar="LABEL=PATH",
+                    help="also a build of another commit (e.g. before a change), as a column of its own")
     a = ap.parse_args()
     load = os.getloadavg()
-    builds = common.plugin_builds(a.march)
+    builds = common.add_baselines(common.plugin_builds(a.march), a.baseline)
     cases = [(n, {"n": n, "dim": a.dim, "steps": a.steps}) for n in a.n]
     rows = common.against_sph(cases, common.HERE / "in.speed.sphgrid", common.HERE / "in.speed.sph", builds,
                               a.rounds, log=lambda s: print(f"n={s}", flush=True))

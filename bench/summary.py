@@ -30,6 +30,13 @@ def machine(src):
     return f"{p.get('cpu_model') or '?'}, {p.get('cores') or '?'} cores, {p.get('isa') or '?'}, {commit}"
 
 
+def this_tree(result):
+    """The labels of the builds of this tree a comparison ran: not those of another commit that
+    it ran beside them (--baseline, marked "baseline" in its provenance)."""
+    b = (result.get("provenance") or {}).get("builds") or {}
+    return lambda label: not (isinstance(b.get(label), dict) and b[label].get("baseline"))
+
+
 def per_build(result):
     """The loop speed-ups over the SPH package of each build a comparison ran (bench/speed.py,
     bench/channel.py: rows[...]["ours"]), and those of the CPU time where recorded; "" for
@@ -38,7 +45,7 @@ def per_build(result):
     if not rows or "ours" not in rows[0]:
         return ""
     parts = []
-    for label in rows[0]["ours"]:
+    for label in filter(this_tree(result), rows[0]["ours"]):
         got = [r["ours"][label] for r in rows if isinstance(r["ours"].get(label), dict)]
         if not got:
             parts.append(f"{label} not available")
@@ -57,7 +64,9 @@ def slowest_build(result):
     rows = result["rows"]
     if not rows or "ours" not in rows[0]:
         return min(r["ratio_loop"] for r in rows), "native"
-    got = [(o["ratio_loop"], label) for r in rows for label, o in r["ours"].items() if isinstance(o, dict)]
+    mine = this_tree(result)
+    got = [(o["ratio_loop"], label) for r in rows for label, o in r["ours"].items()
+           if isinstance(o, dict) and mine(label)]
     return min(got)
 
 

@@ -380,12 +380,16 @@ int FixSPHGrid::half_step(bool drift, bool check)
   const StateCheck c = check ? state_check(tables) : StateCheck{};
   // (a drift step checks nothing: the checks come with the last kick)
   const bool shift = drift && shifting && vshift;
+  // one mass per type for all types (and, with the checks, one h_max and rho0):
+  // the loop reads numbers, not a per-type table per atom (a gather)
+  bool one = !atom->rmass && (!check || c.one_table);
+  for (int t = 2; t <= atom->ntypes && one; t++) one = atom->mass[t] == atom->mass[1];
   const int bits = (domain->dimension == 3) | (drift ? 2 : 0) | (check && !drift ? 4 : 0) | (atom->rmass ? 8 : 0) |
-      (shift ? 16 : 0);
+      (shift ? 16 : 0) | (one ? 32 : 0);
   int bad = 0;
-  dispatch_bits<32>(bits, [&](auto b) {
+  dispatch_bits<64>(bits, [&](auto b) {
     constexpr int B = decltype(b)::value;
-    bad = half_step<(B & 1) ? 3 : 2, (B & 2) != 0, (B & 4) != 0, (B & 8) != 0, (B & 18) == 18>(c);
+    bad = half_step<(B & 1) ? 3 : 2, (B & 2) != 0, (B & 4) != 0, (B & 8) != 0, (B & 18) == 18, (B & 40) == 32>(c);
   });
   return bad;
 }
@@ -396,7 +400,7 @@ StateCheck FixSPHGrid::state_check(std::vector<double> &tables) const
 }
 
 // (failed by value: see StateCheck)
-template <int DIM, bool DRIFT, bool CHECK, bool RMASS, bool SHIFT>
+template <int DIM, bool DRIFT, bool CHECK, bool RMASS, bool SHIFT, bool ONE>
 int FixSPHGrid::half_step(const StateCheck failed)
 {
   double *const x = &atom->x[0][0], *const v = &atom->v[0][0];
@@ -414,6 +418,7 @@ int FixSPHGrid::half_step(const StateCheck failed)
   if (!RMASS)
     for (int t = 1; t <= atom->ntypes; t++) dtfm_type[t] = dtf / mass[t];
   const double *const dtfm_t = dtfm_type.data();
+  const double dtfm_one = ONE ? dtfm_t[1] : 0.0;
   const double dt = dtv, dtf_ = dtf;
   // the cap of a shift (pair_style sphgrid shifting ... max F): with none, BIG
   const double cap = shift_cap > 0.0 ? shift_cap : BIG, cap2 = cap * cap;
@@ -423,7 +428,7 @@ int FixSPHGrid::half_step(const StateCheck failed)
   for (int i = 0; i < nlocal; i++) {
     // an atom outside the group gets no kick and no drift (branch-free)
     const bool in = everyone | ((mask[i] & gbit) != 0);
-    const double dtfm_i = RMASS ? dtf_ / rmass[i] : dtfm_t[type[i]];
+    const double dtfm_i = RMASS ? dtf_ / rmass[i] : (ONE ? dtfm_one : dtfm_t[type[i]]);
     const double dtfm = in ? dtfm_i : 0.0;
     const double dtx = in ? dt : 0.0;
     // the shift of this drift, dt s u_s with s < 1 where |dt u_s| exceeds the
@@ -446,7 +451,7 @@ int FixSPHGrid::half_step(const StateCheck failed)
     // and the density of the flow at the new place (rho += dt u_s . grad rho)
     if (SHIFT) rho_[i] += dtx * (sc * us[NS * i + 6]);
     if (DIM == 2) v[3 * i + 2] = in ? 0.0 : v[3 * i + 2];
-    if (CHECK) bad |= failed(i);
+    if (CHECK) bad |= failed.check<ONE>(i);
   }
   return bad;
 }

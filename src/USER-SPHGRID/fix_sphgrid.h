@@ -95,7 +95,8 @@ class FixSPHGrid : public Fix {
 
   void find_state();
   int half_step(bool drift, bool check);
-  template <int DIM, bool DRIFT, bool CHECK, bool RMASS, bool SHIFT> int half_step(SPHGrid::StateCheck);
+  template <int DIM, bool DRIFT, bool CHECK, bool RMASS, bool SHIFT, bool ONE>
+  int half_step(SPHGrid::StateCheck);
   SPHGrid::StateCheck state_check(std::vector<double> &tables) const;
   bool check_due() const;
   void check_state();

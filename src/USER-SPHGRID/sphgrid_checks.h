@@ -36,6 +36,10 @@ namespace SPHGrid {
     double hmax, density_limit;
     int uniform;
     const double *hmax_t, *rho0inv_t;    // per type, in tables
+    // every type has the same h_max and rho0 (those of type 1): check<true>()
+    // reads them, not the tables (no gather per atom)
+    int one_table;
+    double hmax1, rho0inv1;
     static constexpr double no_colour = 0.0;
 
     StateCheck() = default;
@@ -59,21 +63,29 @@ namespace SPHGrid {
       }
       hmax_t = tables.data();
       rho0inv_t = tables.data() + ntypes + 1;
+      hmax1 = hmax_t[1];
+      rho0inv1 = rho0inv_t[1];
+      one_table = 1;
+      for (int t = 2; t <= ntypes; t++) one_table = one_table && hmax_t[t] == hmax1 && rho0inv_t[t] == rho0inv1;
     }
 
-    // (branch-free and without calls, so that the loops around it vectorise)
-    int operator()(int i) const
+    int operator()(int i) const { return check<false>(i); }
+
+    // (branch-free and without calls, so that the loops around it vectorise;
+    // ONE: one_table holds)
+    template <bool ONE> int check(int i) const
     {
       const double hi = h[i];
-      const int t = type[i];
+      const int t = ONE ? 1 : type[i];
+      const double hmax_i = ONE ? hmax1 : hmax_t[t], rho0inv_i = ONE ? rho0inv1 : rho0inv_t[t];
       const int in = (mask[i] & groupbit) != 0;
       const double *xi = x + 3 * i, *vi = v + 3 * i;
       const double s = xi[0] + xi[1] + xi[2] + vi[0] + vi[1] + vi[2] + rho[i];
       const int nonfinite = !(s - s == 0.0);    // (s - s is 0 for a finite s, NaN for inf or NaN)
-      const int hgrown = (hi > hmax_t[t]) | !(hi > 0.0) | (uniform & (hi != hmax));
+      const int hgrown = (hi > hmax_i) | !(hi > 0.0) | (uniform & (hi != hmax));
       const int inwall = (wallbit != 0) & ((mask[i] & wallbit) == 0) &
           (colour[colour_stride * i] > Model::WALL_INSIDE);
-      const int density = !nonfinite & (std::fabs(rho[i] * rho0inv_t[t] - 1.0) > density_limit);
+      const int density = !nonfinite & (std::fabs(rho[i] * rho0inv_i - 1.0) > density_limit);
       return (hgrown << HGROWN) | ((in & inwall) << INWALL) | ((in & nonfinite) << NONFINITE) |
           ((in & density) << DENSITY);
     }
