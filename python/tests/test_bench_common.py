@@ -159,3 +159,27 @@ def test_summary_gives_the_speed_up_of_every_build(monkeypatch, tmp_path):
         "compiler": "c++ 12", "compiler_flags": "-O3 -march=native", "builds": BUILDS}}))
     assert summary.builds(["new"]) == ["- new (AVX2): compiler not recorded, `-march=x86-64-v3 -O3`",
                                        "- new (native): compiler not recorded, `-O3 -march=native`"]
+
+
+def test_a_baseline_build_is_a_column_but_not_a_target(tmp_path):
+    so = tmp_path / "old.so"
+    so.write_bytes(b"old build")
+    builds = common.add_baselines(dict(BUILDS), [f"AVX2 at abc1234={so}"])
+    assert list(builds)[-1] == "AVX2 at abc1234" and builds["AVX2 at abc1234"]["baseline"]
+    assert builds["AVX2 at abc1234"]["sha256"] == common._sha256(so)
+    with pytest.raises(SystemExit, match="give LABEL=PATH"):
+        common.add_baselines({}, [str(so)])
+    with pytest.raises(SystemExit, match="give LABEL=PATH"):
+        common.add_baselines({}, [f"old={tmp_path / 'missing.so'}"])
+    # the old build is the slowest here, and neither the target nor the per-build line counts it
+    row = comparison_row(40, 2e-3, 1e-3, 0.8e-3)
+    row["ours"]["AVX2 at abc1234"] = {"loop_per_step": 1.6e-3, "pair_per_step": 1.6e-3, "ratio_loop": 1.25,
+                                      "ratio_pair": 1.25}
+    md = "\n".join(common.against_sph_tables([row], builds))
+    assert "| ours, AVX2 at abc1234 |" in md and "speed-up AVX2 at abc1234" in md
+    assert any("AVX2 at abc1234: `" in line and "its ISA and flags not recorded" in line
+               for line in common.machine_lines(builds, (1.0, 1.0, 1.0)))
+    summary = load("summary")
+    result = {"rows": [row], "provenance": {"builds": builds}}
+    assert summary.slowest_build(result) == (2.0, "AVX2")
+    assert "abc1234" not in summary.per_build(result)
