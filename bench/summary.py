@@ -111,7 +111,8 @@ def main():
                 f"{s['rows'][-1]['atoms']} particles)", s["slope"] <= 1.05, f"scaling_{dim}d")
     # issue #18: at least 2x with every build (AVX2 and AVX-512), in bulk and in the channel
     for name, label in (("speed_vs_sph", "periodic 2D"), ("speed_vs_sph_3d", "periodic 3D"),
-                        ("channel_vs_sph", "2D channel with walls, Adami against frozen walls")):
+                        ("channel_vs_sph", "2D channel with walls, Adami against frozen walls"),
+                        ("channel_vs_sph_3d", "3D channel with walls, Adami against frozen walls")):
         s = load(name)
         if s:
             ratios = [r["ratio_loop"] for r in s["rows"]]
