@@ -384,12 +384,15 @@ int FixSPHGrid::half_step(bool drift, bool check)
   // the loop reads numbers, not a per-type table per atom (a gather)
   bool one = !atom->rmass && (!check || c.one_table);
   for (int t = 2; t <= atom->ntypes && one; t++) one = atom->mass[t] == atom->mass[1];
+  // (the wall colour check where there are walls)
+  const bool walls = check && c.walls();
   const int bits = (domain->dimension == 3) | (drift ? 2 : 0) | (check && !drift ? 4 : 0) | (atom->rmass ? 8 : 0) |
-      (shift ? 16 : 0) | (one ? 32 : 0);
+      (shift ? 16 : 0) | (one ? 32 : 0) | (walls && !drift ? 64 : 0);
   int bad = 0;
-  dispatch_bits<64>(bits, [&](auto b) {
+  dispatch_bits<128>(bits, [&](auto b) {
     constexpr int B = decltype(b)::value;
-    bad = half_step<(B & 1) ? 3 : 2, (B & 2) != 0, (B & 4) != 0, (B & 8) != 0, (B & 18) == 18, (B & 40) == 32>(c);
+    bad = half_step<(B & 1) ? 3 : 2, (B & 2) != 0, (B & 4) != 0, (B & 8) != 0, (B & 18) == 18, (B & 40) == 32,
+                    (B & 68) == 68>(c);
   });
   return bad;
 }
@@ -400,7 +403,7 @@ StateCheck FixSPHGrid::state_check(std::vector<double> &tables) const
 }
 
 // (failed by value: see StateCheck)
-template <int DIM, bool DRIFT, bool CHECK, bool RMASS, bool SHIFT, bool ONE>
+template <int DIM, bool DRIFT, bool CHECK, bool RMASS, bool SHIFT, bool ONE, bool WALLS>
 int FixSPHGrid::half_step(const StateCheck failed)
 {
   double *const x = &atom->x[0][0], *const v = &atom->v[0][0];
@@ -451,7 +454,7 @@ int FixSPHGrid::half_step(const StateCheck failed)
     // and the density of the flow at the new place (rho += dt u_s . grad rho)
     if (SHIFT) rho_[i] += dtx * (sc * us[NS * i + 6]);
     if (DIM == 2) v[3 * i + 2] = in ? 0.0 : v[3 * i + 2];
-    if (CHECK) bad |= failed.check<ONE>(i);
+    if (CHECK) bad |= failed.check<ONE, WALLS>(i, x, v);
   }
   return bad;
 }

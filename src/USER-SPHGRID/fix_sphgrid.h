@@ -95,7 +95,7 @@ class FixSPHGrid : public Fix {
 
   void find_state();
   int half_step(bool drift, bool check);
-  template <int DIM, bool DRIFT, bool CHECK, bool RMASS, bool SHIFT, bool ONE>
+  template <int DIM, bool DRIFT, bool CHECK, bool RMASS, bool SHIFT, bool ONE, bool WALLS>
   int half_step(SPHGrid::StateCheck);
   SPHGrid::StateCheck state_check(std::vector<double> &tables) const;
   bool check_due() const;

@@ -460,10 +460,9 @@ void PairSPHGrid::compute(int eflag, int vflag)
       columns.grow(nall, Columns::used_set(set.artificial(), walls.on(), domain->dimension, optional));
   if (walls.on() && (reallocated || !walls.allocated())) {
     walls.grow(columns.capacity());
-    model.wall_colour = walls.colours(model.wall_colour_stride);
+    model.wall_colour = walls.colours();
   } else if (!walls.on()) {
     model.wall_colour = nullptr;
-    model.wall_colour_stride = 0;
   }
 
   // this step's terms: the pair loops without m_j where all particles share

@@ -30,9 +30,8 @@ namespace SPHGrid {
     const double *x, *v, *rho, *h;
     const int *mask, *type;
     int groupbit, wallbit;
-    // the wall colour of atom i is colour[colour_stride * i] (no walls: a 0)
+    // the wall colour of atom i is colour[i] (no walls: null, and no check)
     const double *colour;
-    int colour_stride;
     double hmax, density_limit;
     int uniform;
     const double *hmax_t, *rho0inv_t;    // per type, in tables
@@ -40,7 +39,6 @@ namespace SPHGrid {
     // reads them, not the tables (no gather per atom)
     int one_table;
     double hmax1, rho0inv1;
-    static constexpr double no_colour = 0.0;
 
     StateCheck() = default;
     // tables: storage for the per-type tables, kept by the caller
@@ -48,13 +46,9 @@ namespace SPHGrid {
                const Model &model, std::vector<double> &tables) :
         x(atom->nlocal ? &atom->x[0][0] : nullptr), v(atom->nlocal ? &atom->v[0][0] : nullptr), rho(rho_),
         h(h_), mask(atom->mask), type(atom->type), groupbit(groupbit_), wallbit(model.wallbit),
-        colour(model.wall_colour), colour_stride(model.wall_colour_stride), hmax(model.h_max),
+        colour(model.wall_colour), hmax(model.h_max),
         density_limit(density_limit_), uniform(model.uniform_h())
     {
-      if (!colour) {
-        colour = &no_colour;
-        colour_stride = 0;
-      }
       const int ntypes = atom->ntypes;
       tables.assign(2 * (ntypes + 1), 1.0);
       for (int t = 1; t <= ntypes; t++) {
@@ -69,22 +63,25 @@ namespace SPHGrid {
       for (int t = 2; t <= ntypes; t++) one_table = one_table && hmax_t[t] == hmax1 && rho0inv_t[t] == rho0inv1;
     }
 
-    int operator()(int i) const { return check<false>(i); }
+    bool walls() const { return colour != nullptr && wallbit != 0; }
+    int operator()(int i) const { return walls() ? check<false, true>(i, x, v) : check<false, false>(i, x, v); }
 
     // (branch-free and without calls, so that the loops around it vectorise;
-    // ONE: one_table holds)
-    template <bool ONE> int check(int i) const
+    // ONE: one_table holds; WALLS: walls(), the colour check). xs and vs are the positions and velocities the
+    // caller's loop writes: read through its own pointers, GCC sees that the
+    // loop reads what it has just written, where through the members it
+    // versions the loop on their overlap, finds it, and runs it scalar
+    template <bool ONE, bool WALLS> int check(int i, const double *xs, const double *vs) const
     {
       const double hi = h[i];
       const int t = ONE ? 1 : type[i];
       const double hmax_i = ONE ? hmax1 : hmax_t[t], rho0inv_i = ONE ? rho0inv1 : rho0inv_t[t];
       const int in = (mask[i] & groupbit) != 0;
-      const double *xi = x + 3 * i, *vi = v + 3 * i;
+      const double *xi = xs + 3 * i, *vi = vs + 3 * i;
       const double s = xi[0] + xi[1] + xi[2] + vi[0] + vi[1] + vi[2] + rho[i];
       const int nonfinite = !(s - s == 0.0);    // (s - s is 0 for a finite s, NaN for inf or NaN)
       const int hgrown = (hi > hmax_i) | !(hi > 0.0) | (uniform & (hi != hmax));
-      const int inwall = (wallbit != 0) & ((mask[i] & wallbit) == 0) &
-          (colour[colour_stride * i] > Model::WALL_INSIDE);
+      const int inwall = WALLS ? ((mask[i] & wallbit) == 0) & (colour[i] > Model::WALL_INSIDE) : 0;
       const int density = !nonfinite & (std::fabs(rho[i] * rho0inv_i - 1.0) > density_limit);
       return (hgrown << HGROWN) | ((in & inwall) << INWALL) | ((in & nonfinite) << NONFINITE) |
           ((in & density) << DENSITY);

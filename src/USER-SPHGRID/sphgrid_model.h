@@ -39,11 +39,10 @@ namespace SPHGrid {
     std::vector<double> h_mean_type;    // per type: mean h
 
     // the wall group (0: no walls) and, per fluid particle, its wall colour
-    // at the last force evaluation, wall_colour[wall_colour_stride * i]
+    // at the last force evaluation, wall_colour[i]
     // (Walls: the wall's volume fraction within the particle's kernel)
     int wallbit = 0;
     const double *wall_colour = nullptr;
-    int wall_colour_stride = 0;
     // a fluid particle whose wall colour exceeds this lies inside the wall,
     // beyond the 7/8 of a 3d corner plus the few per cent of a lattice's kernel sum
     static constexpr double WALL_INSIDE = 0.9;

@@ -66,9 +66,8 @@ void Walls::grow(int n)
   for (int i = 0; i < nmax; i++) colour[i] = 0.0;
 }
 
-const double *Walls::colours(int &stride) const
+const double *Walls::colours() const
 {
-  stride = 1;
   return colour;
 }
 

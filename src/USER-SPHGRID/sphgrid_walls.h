@@ -63,8 +63,8 @@ namespace SPHGrid {
     void init(int fluid_groupbit);
     bool allocated() const { return sum != nullptr; }
     void grow(int nmax);
-    // the colours of the fluid particles, colour[stride * i]  (stride 1)
-    const double *colours(int &stride) const;
+    // the colours of the fluid particles, colour[i]
+    const double *colours() const;
 
     // the wall-fluid pairs of the list, in its order (after each build of
     // the list and at the set-up of a run; the passes below walk them)
