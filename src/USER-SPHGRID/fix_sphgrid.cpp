@@ -454,7 +454,7 @@ int FixSPHGrid::half_step(const StateCheck failed)
     // and the density of the flow at the new place (rho += dt u_s . grad rho)
     if (SHIFT) rho_[i] += dtx * (sc * us[NS * i + 6]);
     if (DIM == 2) v[3 * i + 2] = in ? 0.0 : v[3 * i + 2];
-    if (CHECK) bad |= failed.check<ONE, WALLS>(i, x, v);
+    if (CHECK) bad |= failed.check<ONE, WALLS>(i);
   }
   return bad;
 }

@@ -64,20 +64,17 @@ namespace SPHGrid {
     }
 
     bool walls() const { return colour != nullptr && wallbit != 0; }
-    int operator()(int i) const { return walls() ? check<false, true>(i, x, v) : check<false, false>(i, x, v); }
+    int operator()(int i) const { return walls() ? check<false, true>(i) : check<false, false>(i); }
 
     // (branch-free and without calls, so that the loops around it vectorise;
-    // ONE: one_table holds; WALLS: walls(), the colour check). xs and vs are the positions and velocities the
-    // caller's loop writes: read through its own pointers, GCC sees that the
-    // loop reads what it has just written, where through the members it
-    // versions the loop on their overlap, finds it, and runs it scalar
-    template <bool ONE, bool WALLS> int check(int i, const double *xs, const double *vs) const
+    // ONE: one_table holds; WALLS: walls(), the colour check)
+    template <bool ONE, bool WALLS> int check(int i) const
     {
       const double hi = h[i];
       const int t = ONE ? 1 : type[i];
       const double hmax_i = ONE ? hmax1 : hmax_t[t], rho0inv_i = ONE ? rho0inv1 : rho0inv_t[t];
       const int in = (mask[i] & groupbit) != 0;
-      const double *xi = xs + 3 * i, *vi = vs + 3 * i;
+      const double *xi = x + 3 * i, *vi = v + 3 * i;
       const double s = xi[0] + xi[1] + xi[2] + vi[0] + vi[1] + vi[2] + rho[i];
       const int nonfinite = !(s - s == 0.0);    // (s - s is 0 for a finite s, NaN for inf or NaN)
       const int hgrown = (hi > hmax_i) | !(hi > 0.0) | (uniform & (hi != hmax));

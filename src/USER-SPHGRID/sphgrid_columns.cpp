@@ -246,7 +246,6 @@ void Columns::density_columns_of(const int *index, int n, const Model &model, co
   }
 }
 
-
 // density_columns() for one Tait material of exponent G: the same
 // arithmetic (Material::pressure()) without a call per particle; the
 // mass-weighted columns only with MASS
