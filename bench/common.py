@@ -364,9 +364,8 @@ def cpu_time(row):
 
 def build_name(label, b):
     """A column's name for a build: "ours, AVX2 (x86-64-v3)", "ours, native (avx2)"."""
-    if b == NOT_AVAILABLE:
-        return f"ours, {label}"
-    if not b.get("march") and not b.get("isa"):    # (a baseline from a folder without a build record)
+    # (a baseline from a folder without a build record names neither)
+    if b == NOT_AVAILABLE or not (b.get("march") or b.get("isa")):
         return f"ours, {label}"
     return f"ours, {label} ({b['march'] or b['isa']})" if b.get("march") else f"ours, {label} ({b['isa']})"
 
@@ -418,11 +417,10 @@ def machine_lines(builds, load_start=None, where=None):
     for lb, b in builds.items():
         if b == NOT_AVAILABLE:
             md.append(f"- {lb}: {NOT_AVAILABLE} (this CPU has no {lb})")
-        else:
-            if b.get("isa") or b.get("compiler_flags"):
-                md.append(f"- {lb}: `{b['plugin']}`, built for {b['isa']}: `{b['compiler_flags']}`")
-            else:    # (a baseline whose folder has no build record)
-                md.append(f"- {lb}: `{b['plugin']}` (sha256 {b['sha256'][:12]}), its ISA and flags not recorded")
+        elif b.get("isa") or b.get("compiler_flags"):
+            md.append(f"- {lb}: `{b['plugin']}`, built for {b['isa']}: `{b['compiler_flags']}`")
+        else:    # (a baseline whose folder has no build record)
+            md.append(f"- {lb}: `{b['plugin']}` (sha256 {b['sha256'][:12]}), its ISA and flags not recorded")
     return md + [""]
 
 
