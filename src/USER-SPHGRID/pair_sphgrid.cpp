@@ -456,8 +456,10 @@ void PairSPHGrid::compute(int eflag, int vflag)
   // (a new pair_style may have changed the columns in use)
   const int optional = (diffusion.on() ? Columns::DIFFUSION : 0) |
       (diffusion.has_gradient() ? Columns::GRADIENT : 0) | (shifting.on() || transport.corrected() ? Columns::SHIFTING : 0);
+  // (with one mass and viscosity the loops leave m_j out, and the mass-weighted columns go)
+  const bool one = find_one_mass();
   const bool reallocated =
-      columns.grow(nall, Columns::used_set(set.artificial(), walls.on(), domain->dimension, optional));
+      columns.grow(nall, Columns::used_set(set.artificial(), walls.on(), domain->dimension, optional, one));
   if (walls.on() && (reallocated || !walls.allocated())) {
     walls.grow(columns.capacity());
     model.wall_colour = walls.colours();
@@ -470,7 +472,7 @@ void PairSPHGrid::compute(int eflag, int vflag)
   bool viscous = false;
   if (set.viscosity == MORRIS_VISCOSITY)
     for (int t = 1; t <= atom->ntypes; t++) viscous = viscous || model.material[t].mu > 0.0;
-  terms = derive_terms({viscous, set.artificial(), walls.on(), !model.uniform_h(), find_one_mass(),
+  terms = derive_terms({viscous, set.artificial(), walls.on(), !model.uniform_h(), one,
                         diffusion.on() && model.continuity(), shifting.on(), transport.on()});
 
   const bool rebuilt = windows.list_changed();
@@ -635,7 +637,7 @@ void PairSPHGrid::wall_state()
   walls.state(model, rho, p);
   stage = COMM_WALLSTATE;
   comm->forward_comm(this, Walls::NSTATE);
-  walls.columns(columns, model, rho, p, set.artificial());
+  walls.columns(columns, model, rho, p, set.artificial(), terms & ONE_MASS);
 }
 
 /* ----------------------------------------------------------------------

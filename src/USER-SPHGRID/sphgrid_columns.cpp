@@ -29,7 +29,7 @@ Columns::~Columns()
   memory->destroy(colstore);
 }
 
-int Columns::used_set(bool artificial, bool walls, int dim, int optional)
+int Columns::used_set(bool artificial, bool walls, int dim, int optional, bool one_mass)
 {
   int set = 0;
   for (int c = 0; c < NCOLUMNS; c++) {
@@ -46,6 +46,11 @@ int Columns::used_set(bool artificial, bool walls, int dim, int optional)
         break;
       case CRHO:
         used = optional & (DIFFUSION | SHIFTING);
+        break;
+      case CMPRHO2:    // the j side weighted by m_j: not with one mass (sphgrid_loops.cpp)
+      case CMRHOINV:
+      case CMMURHO:
+        used = !one_mass;
         break;
       case CVOL:
         used = optional & (DIFFUSION | SHIFTING);
@@ -197,16 +202,20 @@ void Columns::volume_columns(int n, const double *rho, bool density, bool one_ma
 }
 
 // one particle's columns from its density r and pressure p (the arithmetic
-// of the vector loop tait_columns())
-SPHGRID_INLINE inline void Columns::density_row(int i, double r, double p, const Model &model, bool artificial)
+// of the vector loop tait_columns(); with one mass the mass-weighted columns
+// have no storage, used_set())
+SPHGRID_INLINE inline void Columns::density_row(int i, double r, double p, const Model &model, bool artificial,
+                                                bool one_mass)
 {
   const double ri = 1.0 / r, pr2 = p * ri * ri;
   const double m = col[CM][i];
   col[CRHOINV][i] = ri;
   col[CPRHO2][i] = pr2;
-  col[CMPRHO2][i] = m * pr2;
-  col[CMRHOINV][i] = m * ri;
-  col[CMMURHO][i] = m * ri * col[CMU][i];
+  if (!one_mass) {
+    col[CMPRHO2][i] = m * pr2;
+    col[CMRHOINV][i] = m * ri;
+    col[CMMURHO][i] = m * ri * col[CMU][i];
+  }
   if (artificial) col[CC][i] = model.material[atom->type[i]].sound_speed(r);
 }
 
@@ -233,16 +242,16 @@ void Columns::density_columns(int from, int to, bool eos, const Model &model, co
   const int *type = atom->type;
   for (int i = from; i < to; i++) {
     if (eos) p[i] = mat[type[i]].pressure(rho[i]);
-    density_row(i, rho[i], p[i], model, artificial);
+    density_row(i, rho[i], p[i], model, artificial, one_mass);
   }
 }
 
 void Columns::density_columns_of(const int *index, int n, const Model &model, const double *rho,
-                                 const double *p, bool artificial)
+                                 const double *p, bool artificial, bool one_mass)
 {
   for (int q = 0; q < n; q++) {
     const int i = index[q];
-    density_row(i, rho[i], p[i], model, artificial);
+    density_row(i, rho[i], p[i], model, artificial, one_mass);
   }
 }
 
@@ -274,7 +283,10 @@ void Columns::tait_columns(int from, int to, const Material &mat, const double *
 
 double Columns::memory_usage() const
 {
-  return (double) NCOLUMNS * (nmax + LANES) * sizeof(double);
+  // the used columns and the zero column
+  int used = 1;
+  for (int c = 0; c < NCOLUMNS; c++) used += (columns_set >> c) & 1;
+  return colstore ? (double) used * (nmax + LANES) * sizeof(double) : 0.0;
 }
 
 /* ---------------------------------------------------------------------- */

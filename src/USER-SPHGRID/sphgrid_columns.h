@@ -66,7 +66,8 @@ namespace SPHGrid {
     ~Columns() override;
     // the columns a deck needs: a bit per column
     enum Optional { DIFFUSION = 1, GRADIENT = 2, SHIFTING = 4 };
-    static int used_set(bool artificial, bool walls, int dim, int optional = 0);
+    // (with one_mass, no mass-weighted columns: the loops leave m_j out)
+    static int used_set(bool artificial, bool walls, int dim, int optional = 0, bool one_mass = false);
     // storage for n particles (and LANES of padding) of the columns in
     // used; true where the columns were (re)allocated
     bool grow(int n, int used);
@@ -104,7 +105,7 @@ namespace SPHGrid {
     // the same from the pressures given, of the n particles index[0 .. n - 1]
     // (the wall particles)
     void density_columns_of(const int *index, int n, const Model &, const double *rho, const double *p,
-                            bool artificial);
+                            bool artificial, bool one_mass);
 
     SPHGRID_INLINE Particle particle(int i) const
     {
@@ -147,7 +148,7 @@ namespace SPHGrid {
     double motion(int n, const double *h, const double *x0, bigint x0_len, const double *h0,
                        double kappa);
     // density_columns() of particle i from its pressure p
-    SPHGRID_INLINE void density_row(int i, double r, double p, const Model &, bool artificial);
+    SPHGRID_INLINE void density_row(int i, double r, double p, const Model &, bool artificial, bool one_mass);
     template <int G, bool MASS>
     void tait_columns(int from, int to, const Material &, const double *rho, double *p);
   };

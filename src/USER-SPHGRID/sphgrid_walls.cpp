@@ -398,10 +398,11 @@ void Walls::state(const Model &model, double *rho, double *p)
   }
 }
 
-void Walls::columns(Columns &columns, const Model &model, const double *rho, const double *p, bool artificial)
+void Walls::columns(Columns &columns, const Model &model, const double *rho, const double *p, bool artificial,
+                    bool one_mass)
 {
   const int n = (int) wall_index.size();
-  columns.density_columns_of(wall_index.data(), n, model, rho, p, artificial);
+  columns.density_columns_of(wall_index.data(), n, model, rho, p, artificial, one_mass);
   if (settings.mode == NOSLIP)
     for (int q = 0; q < n; q++) {
       const int i = wall_index[q];

@@ -92,7 +92,7 @@ namespace SPHGrid {
     // the wall particles' pressure, density and viscous velocity (before the forward communication)
     void state(const Model &, double *rho, double *p);
     // the wall particles' columns from that state
-    void columns(Columns &, const Model &, const double *rho, const double *p, bool artificial);
+    void columns(Columns &, const Model &, const double *rho, const double *p, bool artificial, bool one_mass);
 
     // every column of every particle (the thickness check's moments), or
     // with step only what sums() gave a particle: the colour of a fluid
