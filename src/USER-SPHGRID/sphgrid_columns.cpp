@@ -29,6 +29,13 @@ Columns::~Columns()
   memory->destroy(colstore);
 }
 
+int Columns::count(int set)
+{
+  int n = 0;
+  for (int c = 0; c < NCOLUMNS; c++) n += (set >> c) & 1;
+  return n;
+}
+
 int Columns::used_set(bool artificial, bool walls, int dim, int optional, bool one_mass)
 {
   int set = 0;
@@ -83,8 +90,7 @@ bool Columns::grow(int n, int set)
 {
   // (a new pair_style may have changed the set of columns in use)
   if (n <= nmax && colstore && set == columns_set) return false;
-  int used = 0;
-  for (int c = 0; c < NCOLUMNS; c++) used += (set >> c) & 1;
+  const int used = count(set);
   nmax = atom->nmax > n ? atom->nmax : n;
   columns_set = set;
   memory->destroy(colstore);
@@ -284,9 +290,7 @@ void Columns::tait_columns(int from, int to, const Material &mat, const double *
 double Columns::memory_usage() const
 {
   // the used columns and the zero column
-  int used = 1;
-  for (int c = 0; c < NCOLUMNS; c++) used += (columns_set >> c) & 1;
-  return colstore ? (double) used * (nmax + LANES) * sizeof(double) : 0.0;
+  return colstore ? (double) (count(columns_set) + 1) * (nmax + LANES) * sizeof(double) : 0.0;
 }
 
 /* ---------------------------------------------------------------------- */

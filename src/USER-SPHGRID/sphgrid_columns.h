@@ -144,6 +144,7 @@ namespace SPHGrid {
     double *colstore;    // the storage of the used columns, then the zero column
     int columns_set;     // bit c: column c has storage
     int nmax;
+    static int count(int set);    // the columns of a set
     template <int DIM, bool DRIFT, bool VISCOUS>
     double motion(int n, const double *h, const double *x0, bigint x0_len, const double *h0,
                        double kappa);

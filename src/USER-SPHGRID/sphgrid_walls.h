@@ -66,9 +66,9 @@ namespace SPHGrid {
     // the colours of the fluid particles, colour[i]
     const double *colours() const;
 
-    // the wall-fluid pairs of the list, in its order (after each build of
-    // the list and at the set-up of a run; the passes below walk them)
-    // and the wall particles among the owned and ghost particles
+    // the wall-fluid pairs of the list, in its order, and the wall particles
+    // among the owned and ghost ones (after each build of the list and at
+    // the set-up of a run; the passes below walk them)
     void find_pairs(NeighList *);
     // the sums of the wall-fluid pairs (before the reverse communication)
     void sums(const Model &, const double *rho, const double *p, const double *h);
